@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.22)
+project(coop VERSION 0.1.0 DESCRIPTION "Multi-process middleware for a camera UAV + N UGV team"
+        LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(COOP_WITH_DDS "Build the DDS layer, the agents and the process-level tests" ON)
+option(COOP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(COOP_TSAN "Build with ThreadSanitizer" OFF)
+option(COOP_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(CoopWarnings)
+include(CoopSanitizers)
+
+# Every dependency comes from a Debian package, found by its CMake config or module.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(GTest REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(Threads REQUIRED)
+if(COOP_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+if(COOP_WITH_DDS)
+  find_package(fastcdr REQUIRED)
+  find_package(fastrtps 2.9 REQUIRED)
+  include(CoopIdl)
+endif()
+
+enable_testing()
+
+add_subdirectory(idl)
+add_subdirectory(core)
+add_subdirectory(sim)
+if(COOP_WITH_DDS)
+  add_subdirectory(agents)
+endif()
+add_subdirectory(tests)

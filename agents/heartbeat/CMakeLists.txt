@@ -1,0 +1,3 @@
+add_executable(coop_heartbeat main.cpp)
+target_link_libraries(coop_heartbeat PRIVATE coop_dds)
+coop_project_target(coop_heartbeat)

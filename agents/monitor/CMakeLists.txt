@@ -1,0 +1,8 @@
+add_library(coop_monitor_core STATIC team_monitor.cpp)
+target_include_directories(coop_monitor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(coop_monitor_core PUBLIC coop_runtime)
+coop_project_target(coop_monitor_core)
+
+add_executable(coop_monitor main.cpp)
+target_link_libraries(coop_monitor PRIVATE coop_monitor_core coop_dds)
+coop_project_target(coop_monitor)

@@ -1,0 +1,12 @@
+# Sanitizer builds apply to every target, generated code included, so that reports are complete.
+if(COOP_SANITIZE AND COOP_TSAN)
+  message(FATAL_ERROR "COOP_SANITIZE (ASan+UBSan) and COOP_TSAN cannot be combined")
+endif()
+if(COOP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(COOP_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()

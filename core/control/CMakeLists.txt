@@ -1,0 +1,1 @@
+# coop_control: the paper's control law (Eigen only). Owned by issue 3.

@@ -1,0 +1,110 @@
+/// @file
+/// The agent runner: every coop process gets the same options, logging, signal handling,
+/// participant, status/liveliness publication and fixed-rate loop from here.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "coop/dds/participant.hpp"
+#include "coop/dds/writer.hpp"
+#include "coop/runtime/options.hpp"
+#include "coop/runtime/stop.hpp"
+
+namespace coop::dds {
+
+/// Options every process accepts.
+struct CommonOptions {
+  int domain = 0;
+  std::string profile;        ///< participant profile (default: $COOP_PROFILE or coop_local)
+  std::string profiles_file;  ///< XML profiles (default: $COOP_PROFILES_FILE or the shipped one)
+  std::string log_level = "info";
+  std::string name;           ///< agent name (default: the role, or what the agent chooses)
+  double status_rate_hz = 2.0;
+  bool exit_with_parent = false;
+};
+
+/// Handed to an agent's body: identity, participant, stop flag, status reporting and the loop.
+class AgentContext {
+ public:
+  AgentContext(std::string name, std::string role, Participant& participant,
+               runtime::StopFlag& stop, double status_rate_hz);
+  ~AgentContext();
+  AgentContext(const AgentContext&) = delete;
+  AgentContext& operator=(const AgentContext&) = delete;
+
+  const std::string& name() const { return name_; }
+  const std::string& role() const { return role_; }
+  Participant& participant() { return participant_; }
+  runtime::StopFlag& stop_flag() { return stop_; }
+  bool stop_requested() const { return stop_.requested(); }
+
+  /// Calls `fn` at `rate_hz` until a stop is requested; overruns appear in the status.
+  void run_loop(double rate_hz, const std::function<void()>& fn);
+
+  /// Sets the state shown on coop/status; a change is logged once (warn if not running).
+  void set_state(AgentState state, const std::string& detail = {});
+  void set_detail(const std::string& detail);
+  void set_robot_id(std::uint32_t id) { robot_id_.store(id); }
+  void count_rejected(std::uint64_t n = 1) { rejected_ += n; }
+  void count_stale(std::uint64_t n = 1) { stale_ += n; }
+  std::uint64_t rejected() const { return rejected_.load(); }
+  std::uint64_t stale() const { return stale_.load(); }
+  /// Sim time stamped on status samples (agents on the sim clock update it).
+  void set_sim_time(double t) { sim_time_s_.store(t); }
+  /// Publishes a status sample now (the periodic publisher then skips its next beat).
+  void publish_status();
+
+ private:
+  void status_thread();
+
+  std::string name_;
+  std::string role_;
+  Participant& participant_;
+  runtime::StopFlag& stop_;
+  double status_period_s_;
+  Writer<AgentStatus> status_writer_;
+  std::mutex status_mutex_;
+  AgentState state_ = AGENT_STARTING;
+  std::string detail_;
+  std::atomic<std::uint32_t> robot_id_{0};
+  std::atomic<std::uint64_t> rejected_{0};
+  std::atomic<std::uint64_t> stale_{0};
+  std::atomic<std::uint64_t> overruns_{0};
+  std::atomic<double> loop_rate_hz_{0.0};
+  std::atomic<double> sim_time_s_{0.0};
+  std::atomic<std::int64_t> last_publish_ns_{0};
+  std::int64_t start_ns_;
+  runtime::StopFlag status_stop_;
+  std::thread thread_;
+};
+
+/// Parses the common options, sets up logging and signals, creates the participant and runs
+/// the agent's body. Exit codes: 0 clean stop, 1 start-up or run-time failure (one line on
+/// stderr saying why), 2 bad command line.
+class AgentRunner {
+ public:
+  AgentRunner(std::string program, std::string role, std::string summary);
+
+  /// Agents register their own options here before run().
+  runtime::OptionParser& options() { return parser_; }
+  CommonOptions& common() { return common_; }
+  /// The agent name used when --name is not given.
+  void set_default_name(std::string name) { default_name_ = std::move(name); }
+
+  int run(int argc, char** argv, const std::function<int(AgentContext&)>& body);
+
+ private:
+  std::string program_;
+  std::string role_;
+  std::string default_name_;
+  CommonOptions common_;
+  runtime::OptionParser parser_;
+};
+
+}  // namespace coop::dds

@@ -1,0 +1,87 @@
+/// @file
+/// One DomainParticipant per process, created from a named profile of coop's XML profiles file.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "coop/dds/topics.hpp"
+
+namespace coop::dds {
+
+using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+
+/// Any failure to set up DDS entities; the message names what failed and why.
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The default participant profile: shared memory + UDPv4 on 127.0.0.1, builtin transports off.
+inline constexpr const char* kDefaultProfile = "coop_local";
+
+/// The profiles file: $COOP_PROFILES_FILE if set, else the one shipped in the source tree.
+std::string default_profiles_file();
+/// The participant profile: $COOP_PROFILE if set, else kDefaultProfile.
+std::string default_profile();
+
+struct ParticipantOptions {
+  int domain = 0;
+  std::string profile;        ///< participant profile name; empty = default_profile()
+  std::string profiles_file;  ///< XML file; empty = default_profiles_file()
+  std::string name;           ///< participant name shown in discovery tools
+};
+
+/// Owns the process's DomainParticipant, one Publisher, one Subscriber and the topics.
+/// Writers and readers must be destroyed before it (declare them after it).
+class Participant {
+ public:
+  /// Loads the profiles file and creates the participant from the named profile. Throws
+  /// DdsError if the file is missing or malformed, the profile is unknown, or creation fails.
+  explicit Participant(const ParticipantOptions& options);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  /// The Topic for `def`, created (and its type registered) on first use.
+  template <class T, class PubSub>
+  eprosima::fastdds::dds::Topic* topic(const TopicDef<T, PubSub>& def) {
+    return topic_impl(def.info, +[]() -> eprosima::fastdds::dds::TopicDataType* { return new PubSub(); });
+  }
+
+  eprosima::fastdds::dds::DomainParticipant* raw() { return participant_; }
+  eprosima::fastdds::dds::Publisher* publisher() { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* subscriber() { return subscriber_; }
+  const std::string& name() const { return name_; }
+  const std::string& profile() const { return profile_; }
+  const std::string& profiles_file() const { return profiles_file_; }
+  int domain() const { return domain_; }
+
+ private:
+  eprosima::fastdds::dds::Topic* topic_impl(
+      const TopicInfo& info, eprosima::fastdds::dds::TopicDataType* (*make_type)());
+
+  std::string name_;
+  std::string profile_;
+  std::string profiles_file_;
+  int domain_ = 0;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::mutex mutex_;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+};
+
+/// Routes Fast DDS's own log (warnings and errors) into spdlog, once per process.
+void route_fastdds_log_to_spdlog();
+
+}  // namespace coop::dds

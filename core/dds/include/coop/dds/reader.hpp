@@ -1,0 +1,162 @@
+/// @file
+/// Typed DataReader over a topic of the table: listener-callback or take-based.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+#include "coop/dds/participant.hpp"
+
+namespace coop::dds {
+
+struct ReaderOptions {
+  std::optional<double> deadline_s;  ///< overrides the table's deadline (0 = none)
+  std::string qos_profile;           ///< overrides the endpoint profile named by the table
+};
+
+/// A writer's liveliness changed, as seen by this reader.
+struct LivelinessEvent {
+  eprosima::fastrtps::rtps::InstanceHandle_t writer;  ///< publication handle of that writer
+  bool alive;
+};
+
+namespace detail {
+
+eprosima::fastdds::dds::DataReaderQos reader_qos(Participant& participant, const TopicInfo& info,
+                                                 const ReaderOptions& options);
+
+class ReaderListenerBase : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  explicit ReaderListenerBase(std::string topic) : topic_(std::move(topic)) {}
+  void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                               const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override;
+  void on_requested_incompatible_qos(
+      eprosima::fastdds::dds::DataReader*,
+      const eprosima::fastdds::dds::RequestedIncompatibleQosStatus& s) override;
+  void on_requested_deadline_missed(
+      eprosima::fastdds::dds::DataReader*,
+      const eprosima::fastdds::dds::RequestedDeadlineMissedStatus& s) override;
+  void on_liveliness_changed(eprosima::fastdds::dds::DataReader*,
+                             const eprosima::fastdds::dds::LivelinessChangedStatus& s) override;
+  void on_sample_lost(eprosima::fastdds::dds::DataReader*,
+                      const eprosima::fastdds::dds::SampleLostStatus& s) override;
+
+  std::function<void(const LivelinessEvent&)> on_liveliness;
+  std::function<void(eprosima::fastdds::dds::DataReader*)> on_data;
+
+  void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
+    if (on_data) {
+      on_data(reader);
+    }
+  }
+
+  int matched() const { return matched_.load(); }
+  int alive_writers() const { return alive_.load(); }
+  std::uint64_t deadline_missed() const { return deadline_missed_.load(); }
+  std::uint64_t lost() const { return lost_.load(); }
+
+ private:
+  std::string topic_;
+  std::atomic<int> matched_{0};
+  std::atomic<int> alive_{0};
+  std::atomic<std::uint64_t> deadline_missed_{0};
+  std::atomic<std::uint64_t> lost_{0};
+};
+
+eprosima::fastdds::dds::DataReader* create_reader(Participant& participant,
+                                                  eprosima::fastdds::dds::Topic* topic,
+                                                  const TopicInfo& info,
+                                                  const ReaderOptions& options,
+                                                  ReaderListenerBase* listener);
+
+}  // namespace detail
+
+/// Receives samples of type T. With a callback, every valid sample is delivered on a Fast DDS
+/// thread as it arrives (keep the callback short; copy and hand over). Without one, call take().
+template <class T>
+class Reader {
+ public:
+  using Callback = std::function<void(const T&, const eprosima::fastdds::dds::SampleInfo&)>;
+
+  template <class PubSub>
+  Reader(Participant& participant, const TopicDef<T, PubSub>& def, Callback callback = {},
+         ReaderOptions options = {})
+      : participant_(participant),
+        info_(def.info),
+        listener_(std::string(def.info.name)),
+        callback_(std::move(callback)) {
+    if (callback_) {
+      listener_.on_data = [this](eprosima::fastdds::dds::DataReader* r) { drain(r); };
+    }
+    reader_ = detail::create_reader(participant, participant.topic(def), info_, options,
+                                    &listener_);
+  }
+  ~Reader() {
+    reader_->set_listener(nullptr);
+    participant_.subscriber()->delete_datareader(reader_);
+  }
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  /// Takes every available valid sample into `out` (appended). Returns how many.
+  std::size_t take(std::vector<T>& out,
+                   std::vector<eprosima::fastdds::dds::SampleInfo>* infos = nullptr) {
+    std::size_t n = 0;
+    T sample;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader_->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) {
+        continue;
+      }
+      ++received_;
+      out.push_back(sample);
+      if (infos != nullptr) {
+        infos->push_back(info);
+      }
+      ++n;
+    }
+    return n;
+  }
+
+  /// Called (on a Fast DDS thread) when a matched writer becomes alive or not alive.
+  void on_liveliness(std::function<void(const LivelinessEvent&)> fn) {
+    listener_.on_liveliness = std::move(fn);
+  }
+
+  std::uint64_t received() const { return received_.load(); }
+  int matched() const { return listener_.matched(); }
+  int alive_writers() const { return listener_.alive_writers(); }
+  std::uint64_t deadline_missed() const { return listener_.deadline_missed(); }
+  const TopicInfo& info() const { return info_; }
+  eprosima::fastdds::dds::DataReader* raw() { return reader_; }
+
+ private:
+  void drain(eprosima::fastdds::dds::DataReader* r) {
+    eprosima::fastdds::dds::SampleInfo info;
+    while (r->take_next_sample(&scratch_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) {
+        ++received_;
+        callback_(scratch_, info);
+      }
+    }
+  }
+
+  Participant& participant_;
+  TopicInfo info_;
+  detail::ReaderListenerBase listener_;
+  Callback callback_;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  T scratch_;
+  std::atomic<std::uint64_t> received_{0};
+};
+
+}  // namespace coop::dds

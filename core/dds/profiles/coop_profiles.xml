@@ -1,0 +1,266 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  coop's Fast DDS 2.9 profiles. Participants are created by name with
+  create_participant_with_profile / get_participant_qos_from_profile, never from a copy of
+  PARTICIPANT_QOS_DEFAULT (that would bypass this file and multicast on every interface).
+
+  Participant profiles (choose with - -profile NAME or COOP_PROFILE):
+    coop_local       default: shared memory + UDPv4 on 127.0.0.1 only, builtin transports off
+    coop_udp_local   UDPv4 on 127.0.0.1 only (no shared memory), builtin transports off
+    coop_shm_only    shared memory only
+  Every one keeps all traffic on this machine.
+
+  Endpoint profiles (the topic table in core/dds/include/coop/dds/topics.hpp names one per
+  topic; the same name is used for the writer and the reader):
+    stream    periodic data: best effort, keep last 1, volatile
+    command   velocity/actuator commands: best effort, keep last 1, EXCLUSIVE ownership so
+              hot-standby writers can take over; MANUAL_BY_TOPIC liveliness (every write asserts)
+    state     latched settings (mission): reliable, transient local, keep last 1
+    event     aperiodic events: reliable, transient local, keep last 32
+    status    agent status/liveliness: best effort, keep last 1, MANUAL_BY_TOPIC lease 1.5 s
+    lockstep  lockstep protocol: reliable, volatile, keep last 8
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>coop_shm</transport_id>
+        <type>SHM</type>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>coop_udp_loopback</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <participant profile_name="coop_local">
+      <rtps>
+        <userTransports>
+          <transport_id>coop_shm</transport_id>
+          <transport_id>coop_udp_loopback</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>3</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <participant profile_name="coop_udp_local">
+      <rtps>
+        <userTransports>
+          <transport_id>coop_udp_loopback</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>3</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <participant profile_name="coop_shm_only">
+      <rtps>
+        <userTransports>
+          <transport_id>coop_shm</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>3</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!-- ===================== endpoint profiles ===================== -->
+    <data_writer profile_name="stream">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>128</max_samples>
+          <max_instances>128</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>2</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="stream">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>128</max_samples>
+          <max_instances>128</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>2</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <data_writer profile_name="command">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>128</max_samples>
+          <max_instances>128</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>2</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>0</sec><nanosec>250000000</nanosec></lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="command">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>128</max_samples>
+          <max_instances>128</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>2</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>0</sec><nanosec>250000000</nanosec></lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <data_writer profile_name="state">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="state">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <data_writer profile_name="event">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="event">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <data_writer profile_name="status">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>256</max_samples>
+          <max_instances>256</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>2</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>1</sec><nanosec>500000000</nanosec></lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="status">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>256</max_samples>
+          <max_instances>256</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>2</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>1</sec><nanosec>500000000</nanosec></lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <data_writer profile_name="lockstep">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="lockstep">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+  </profiles>
+</dds>

@@ -1,0 +1,214 @@
+#include "coop/dds/agent.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+
+#include <spdlog/spdlog.h>
+
+#include "coop/runtime/clock.hpp"
+#include "coop/runtime/logging.hpp"
+#include "coop/runtime/rate_loop.hpp"
+
+namespace coop::dds {
+
+namespace {
+const char* state_name(AgentState s) {
+  switch (s) {
+    case AGENT_STARTING:
+      return "starting";
+    case AGENT_RUNNING:
+      return "running";
+    case AGENT_DEGRADED:
+      return "degraded";
+    case AGENT_SAFE:
+      return "safe";
+    case AGENT_STOPPING:
+      return "stopping";
+  }
+  return "?";
+}
+}  // namespace
+
+AgentContext::AgentContext(std::string name, std::string role, Participant& participant,
+                           runtime::StopFlag& stop, double status_rate_hz)
+    : name_(std::move(name)),
+      role_(std::move(role)),
+      participant_(participant),
+      stop_(stop),
+      status_period_s_(status_rate_hz > 0.0 ? 1.0 / status_rate_hz : 0.0),
+      status_writer_(participant, topics::kAgentStatus),
+      start_ns_(runtime::wall_time_ns()) {
+  if (status_period_s_ > 0.0) {
+    thread_ = std::thread([this] { status_thread(); });
+  }
+}
+
+AgentContext::~AgentContext() {
+  status_stop_.request();
+  if (thread_.joinable()) {
+    thread_.join();
+  }
+}
+
+void AgentContext::run_loop(double rate_hz, const std::function<void()>& fn) {
+  runtime::RateLoop loop(rate_hz);
+  while (loop.wait_next(stop_)) {
+    fn();
+    overruns_.store(loop.overruns());
+    loop_rate_hz_.store(loop.measured_rate_hz());
+  }
+}
+
+void AgentContext::set_state(AgentState state, const std::string& detail) {
+  bool changed = false;
+  {
+    std::lock_guard<std::mutex> lock(status_mutex_);
+    changed = state != state_ || detail != detail_;
+    state_ = state;
+    detail_ = detail;
+  }
+  if (changed) {
+    const auto level = (state == AGENT_DEGRADED || state == AGENT_SAFE) ? spdlog::level::warn
+                                                                        : spdlog::level::info;
+    spdlog::log(level, "state {}{}{}", state_name(state), detail.empty() ? "" : ": ", detail);
+    publish_status();
+  }
+}
+
+void AgentContext::set_detail(const std::string& detail) {
+  std::lock_guard<std::mutex> lock(status_mutex_);
+  detail_ = detail;
+}
+
+void AgentContext::publish_status() {
+  std::lock_guard<std::mutex> lock(status_mutex_);
+  AgentStatus s;
+  const std::int64_t now = runtime::wall_time_ns();
+  s.header().sim_time_s(sim_time_s_.load());
+  s.agent(name_);
+  s.role(role_);
+  s.robot_id(robot_id_.load());
+  s.state(state_);
+  s.detail(detail_.substr(0, 95));
+  s.pid(static_cast<std::uint32_t>(getpid()));
+  s.uptime_s(static_cast<double>(now - start_ns_) * 1e-9);
+  s.loop_rate_hz(loop_rate_hz_.load());
+  s.loop_overruns(overruns_.load());
+  s.rejected_inputs(rejected_.load());
+  s.stale_events(stale_.load());
+  status_writer_.write(s);
+  last_publish_ns_.store(now);
+}
+
+void AgentContext::status_thread() {
+  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(status_period_s_));
+  auto next = std::chrono::steady_clock::now();
+  while (!status_stop_.wait_until(next)) {
+    next += period;
+    const double since_s =
+        static_cast<double>(runtime::wall_time_ns() - last_publish_ns_.load()) * 1e-9;
+    if (since_s >= 0.5 * status_period_s_) {
+      publish_status();
+    }
+  }
+}
+
+AgentRunner::AgentRunner(std::string program, std::string role, std::string summary)
+    : program_(std::move(program)),
+      role_(std::move(role)),
+      default_name_(role_),
+      parser_(program_, std::move(summary)) {
+  parser_.add("domain", "DDS domain id (0..232)", &common_.domain);
+  parser_.add("profile", "participant profile name (default $COOP_PROFILE or coop_local)",
+              &common_.profile);
+  parser_.add("profiles-file", "Fast DDS XML profiles file (default $COOP_PROFILES_FILE or the "
+              "shipped core/dds/profiles/coop_profiles.xml)",
+              &common_.profiles_file);
+  parser_.add("log-level", "trace|debug|info|warn|error|off", &common_.log_level);
+  parser_.add("name", "agent name on the bus (default: the role)", &common_.name);
+  parser_.add("status-rate", "coop/status publication rate, Hz (0 = only on change)",
+              &common_.status_rate_hz);
+  parser_.add_flag("exit-with-parent", "exit when the parent process exits (used by coopctl)",
+                   &common_.exit_with_parent);
+}
+
+int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext&)>& body) {
+  try {
+    if (!parser_.parse(argc, argv)) {
+      std::fputs(parser_.usage().c_str(), stdout);
+      return 0;
+    }
+  } catch (const runtime::OptionError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", program_.c_str(), e.what());
+    return 2;
+  }
+  const auto level = runtime::parse_log_level(common_.log_level);
+  if (!level) {
+    std::fprintf(stderr, "%s: error: --log-level '%s' is not one of trace|debug|info|warn|error|off\n",
+                 program_.c_str(), common_.log_level.c_str());
+    return 2;
+  }
+  if (!std::isfinite(common_.status_rate_hz) || common_.status_rate_hz < 0.0 ||
+      common_.status_rate_hz > 1000.0) {
+    std::fprintf(stderr, "%s: error: --status-rate must be in [0, 1000]\n", program_.c_str());
+    return 2;
+  }
+  const std::string name = common_.name.empty() ? default_name_ : common_.name;
+  if (name.size() > 31) {
+    std::fprintf(stderr, "%s: error: --name '%s' is longer than 31 characters\n",
+                 program_.c_str(), name.c_str());
+    return 2;
+  }
+  runtime::setup_logging(name, *level);
+  route_fastdds_log_to_spdlog();
+  if (common_.exit_with_parent && !runtime::exit_with_parent()) {
+    std::fprintf(stderr, "%s: start-up failed: parent process already exited\n",
+                 program_.c_str());
+    return 1;
+  }
+
+  runtime::StopFlag stop;
+  runtime::SignalStopper stopper(stop);  // before any DDS thread exists
+  std::unique_ptr<Participant> participant;
+  try {
+    participant = std::make_unique<Participant>(
+        ParticipantOptions{common_.domain, common_.profile, common_.profiles_file, name});
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: start-up failed: %s\n", program_.c_str(), e.what());
+    return 1;
+  }
+  spdlog::info("started: role {}, domain {}, profile '{}', pid {}", role_, common_.domain,
+               participant->profile(), getpid());
+
+  int rc = 0;
+  {
+    std::unique_ptr<AgentContext> ctx;
+    try {
+      ctx = std::make_unique<AgentContext>(name, role_, *participant, stop,
+                                           common_.status_rate_hz);
+      rc = body(*ctx);
+    } catch (const std::exception& e) {
+      if (ctx == nullptr) {
+        std::fprintf(stderr, "%s: start-up failed: %s\n", program_.c_str(), e.what());
+      } else {
+        spdlog::error("failed: {}", e.what());
+      }
+      rc = 1;
+    }
+    if (ctx != nullptr) {
+      ctx->set_state(AGENT_STOPPING);
+    }
+  }
+  participant.reset();
+  const int sig = stopper.received_signal();
+  spdlog::info("stopped{}{} (exit code {})", sig != 0 ? " on " : "", sig != 0 ? strsignal(sig) : "",
+               rc);
+  return rc;
+}
+
+}  // namespace coop::dds

@@ -1,0 +1,134 @@
+#include "coop/dds/participant.hpp"
+
+#include <sys/stat.h>
+
+#include <cstdlib>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/log/Log.hpp>
+#include <spdlog/spdlog.h>
+
+#ifndef COOP_SOURCE_PROFILES_FILE
+#error "COOP_SOURCE_PROFILES_FILE must be defined by the build"
+#endif
+
+namespace coop::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+std::string default_profiles_file() {
+  if (const char* env = std::getenv("COOP_PROFILES_FILE"); env != nullptr && *env != '\0') {
+    return env;
+  }
+  return COOP_SOURCE_PROFILES_FILE;
+}
+
+std::string default_profile() {
+  if (const char* env = std::getenv("COOP_PROFILE"); env != nullptr && *env != '\0') {
+    return env;
+  }
+  return kDefaultProfile;
+}
+
+Participant::Participant(const ParticipantOptions& options)
+    : name_(options.name),
+      profile_(options.profile.empty() ? default_profile() : options.profile),
+      profiles_file_(options.profiles_file.empty() ? default_profiles_file()
+                                                   : options.profiles_file),
+      domain_(options.domain) {
+  if (domain_ < 0 || domain_ > 232) {
+    throw DdsError("domain " + std::to_string(domain_) + " is outside 0..232");
+  }
+  struct stat st {};
+  if (stat(profiles_file_.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) {
+    throw DdsError("profiles file '" + profiles_file_ + "' not found");
+  }
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  if (factory->load_XML_profiles_file(profiles_file_) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError("profiles file '" + profiles_file_ + "' could not be parsed");
+  }
+  // Start from the named profile (never from a copy of PARTICIPANT_QOS_DEFAULT, which would
+  // bypass the XML and use the builtin transports on every interface).
+  fdds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(profile_, qos) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError("participant profile '" + profile_ + "' not found in '" + profiles_file_ + "'");
+  }
+  if (qos.transport().use_builtin_transports) {
+    spdlog::warn("participant profile '{}' enables Fast DDS's builtin transports: traffic may "
+                 "leave this machine",
+                 profile_);
+  }
+  if (!name_.empty()) {
+    qos.name(name_);
+  }
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_), qos);
+  if (participant_ == nullptr) {
+    throw DdsError("cannot create a participant on domain " + std::to_string(domain_) +
+                   " with profile '" + profile_ + "'");
+  }
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    participant_->delete_contained_entities();
+    factory->delete_participant(participant_);
+    throw DdsError("cannot create the publisher/subscriber");
+  }
+  spdlog::debug("participant '{}' on domain {} with profile '{}' from {}", name_, domain_,
+                profile_, profiles_file_);
+}
+
+Participant::~Participant() {
+  if (participant_ != nullptr) {
+    participant_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+}
+
+fdds::Topic* Participant::topic_impl(const TopicInfo& info, fdds::TopicDataType* (*make_type)()) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const std::string name(info.name);
+  if (auto it = topics_.find(name); it != topics_.end()) {
+    return it->second;
+  }
+  fdds::TypeSupport type(make_type());
+  const std::string type_name = type.get_type_name();
+  if (participant_->find_type(type_name).empty()) {
+    if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+      throw DdsError("cannot register type " + type_name);
+    }
+  }
+  fdds::Topic* topic = participant_->create_topic(name, type_name, fdds::TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) {
+    throw DdsError("cannot create topic " + name + " of type " + type_name);
+  }
+  topics_.emplace(name, topic);
+  return topic;
+}
+
+namespace {
+
+class SpdlogConsumer : public eprosima::fastdds::dds::LogConsumer {
+ public:
+  void Consume(const eprosima::fastdds::dds::Log::Entry& entry) override {
+    using Kind = eprosima::fastdds::dds::Log::Kind;
+    const auto level = entry.kind == Kind::Error     ? spdlog::level::err
+                       : entry.kind == Kind::Warning ? spdlog::level::warn
+                                                     : spdlog::level::debug;
+    spdlog::log(level, "[fastdds {}] {}", entry.context.category ? entry.context.category : "",
+                entry.message);
+  }
+};
+
+}  // namespace
+
+void route_fastdds_log_to_spdlog() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    using eprosima::fastdds::dds::Log;
+    Log::ClearConsumers();
+    Log::RegisterConsumer(std::make_unique<SpdlogConsumer>());
+    Log::SetVerbosity(Log::Warning);
+  });
+}
+
+}  // namespace coop::dds

@@ -1,0 +1,11 @@
+# coop_runtime: process plumbing without DDS (options, stop handling, fixed-rate loop, logging,
+# clocks, stream statistics). Unit-testable on its own.
+add_library(coop_runtime STATIC
+  src/options.cpp
+  src/rate_loop.cpp
+  src/stop.cpp
+  src/logging.cpp
+  src/stream_stats.cpp)
+target_include_directories(coop_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(coop_runtime PUBLIC spdlog::spdlog Threads::Threads)
+coop_project_target(coop_runtime)

@@ -1,0 +1,43 @@
+#include "coop/runtime/rate_loop.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace coop::runtime {
+
+RateLoop::RateLoop(double rate_hz) {
+  if (!std::isfinite(rate_hz) || rate_hz <= 0.0 || rate_hz > 1e6) {
+    throw std::invalid_argument("rate_hz must be in (0, 1e6], got " + std::to_string(rate_hz));
+  }
+  period_ = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
+}
+
+bool RateLoop::wait_next(StopFlag& stop) {
+  const auto now = Clock::now();
+  if (iterations_ == 0) {
+    start_ = now;
+    next_ = now;
+  } else {
+    next_ += period_;
+    if (now > next_) {
+      ++overruns_;
+      next_ = now;
+    }
+  }
+  if (stop.wait_until(next_)) {
+    return false;
+  }
+  ++iterations_;
+  return true;
+}
+
+double RateLoop::measured_rate_hz() const {
+  if (iterations_ < 2) {
+    return 0.0;
+  }
+  const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+  return elapsed > 0.0 ? static_cast<double>(iterations_ - 1) / elapsed : 0.0;
+}
+
+}  // namespace coop::runtime

@@ -1,0 +1,1 @@
+# World simulator. Owned by issue 4.

@@ -1,0 +1,33 @@
+include(GoogleTest)
+
+# coop_add_unit_test(<name> SOURCES ... LIBS ...): a GoogleTest binary whose cases are listed by
+# ctest one by one, labelled "unit" (no DDS, no processes).
+function(coop_add_unit_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  coop_project_target(${name})
+  gtest_discover_tests(${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 120)
+endfunction()
+
+# coop_add_benchmark(<name> SOURCES ... LIBS ...): a Google Benchmark binary, registered with
+# ctest under the "bench" label (a short smoke run; the figures come from running it by hand).
+function(coop_add_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  if(NOT COOP_BUILD_BENCHMARKS)
+    return()
+  endif()
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark)
+  coop_project_target(${name})
+  add_test(NAME ${name} COMMAND ${name} --benchmark_min_time=0.01)
+  set_tests_properties(${name} PROPERTIES LABELS bench)
+endfunction()
+
+add_subdirectory(unit)
+if(COOP_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+if(COOP_WITH_DDS)
+  add_subdirectory(integration)
+endif()

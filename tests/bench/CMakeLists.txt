@@ -1,0 +1,12 @@
+# One sub-folder per source area; each owns its CMakeLists.txt.
+file(GLOB _coop_subdirs LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} *)
+foreach(sub IN LISTS _coop_subdirs)
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${sub} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    if(sub STREQUAL "dds" OR sub STREQUAL "runtime" OR sub STREQUAL "agents")
+      if(NOT COOP_WITH_DDS)
+        continue()
+      endif()
+    endif()
+    add_subdirectory(${sub})
+  endif()
+endforeach()
