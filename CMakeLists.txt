@@ -14,6 +14,7 @@ option(COOP_WITH_DDS "Build the DDS layer, the agents and the process-level test
 option(COOP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(COOP_TSAN "Build with ThreadSanitizer" OFF)
 option(COOP_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+set(COOP_SKIP_DIRS "" CACHE STRING "Source areas to leave out of this build (e.g. \"control;sim\"), for partial builds")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(CoopWarnings)
@@ -38,7 +39,9 @@ enable_testing()
 
 add_subdirectory(idl)
 add_subdirectory(core)
-add_subdirectory(sim)
+if(NOT "sim" IN_LIST COOP_SKIP_DIRS)
+  add_subdirectory(sim)
+endif()
 if(COOP_WITH_DDS)
   add_subdirectory(agents)
 endif()

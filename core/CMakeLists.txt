@@ -1,5 +1,7 @@
 # Layers point one way: control (Eigen only) <- dds/runtime (Fast DDS, spdlog) <- sim, agents.
-add_subdirectory(control)
+if(NOT "control" IN_LIST COOP_SKIP_DIRS)
+  add_subdirectory(control)
+endif()
 add_subdirectory(runtime)
 if(COOP_WITH_DDS)
   add_subdirectory(dds)

@@ -8,6 +8,7 @@ function(coop_add_unit_test name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   coop_project_target(${name})
   gtest_discover_tests(${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 120)
+  set_property(GLOBAL APPEND PROPERTY COOP_UNIT_TEST_TARGETS ${name})
 endfunction()
 
 # coop_add_benchmark(<name> SOURCES ... LIBS ...): a Google Benchmark binary, registered with
@@ -31,3 +32,11 @@ endif()
 if(COOP_WITH_DDS)
   add_subdirectory(integration)
 endif()
+
+# `coop_unit_tests` builds every unit-test binary (and nothing else): the sanitizer build uses it.
+get_property(_coop_unit_targets GLOBAL PROPERTY COOP_UNIT_TEST_TARGETS)
+add_custom_target(coop_unit_tests DEPENDS ${_coop_unit_targets})
+
+# The house style is applied: clang-format reports any drift (label lint).
+add_test(NAME clang_format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh ${CMAKE_SOURCE_DIR})
+set_tests_properties(clang_format PROPERTIES LABELS lint SKIP_RETURN_CODE 77)

@@ -51,8 +51,10 @@ int main(int argc, char** argv) {
                        &expect_agents);
   runner.options().add("expect-samples", "samples each expected agent must deliver",
                        &expect_samples);
-  runner.options().add("timeout", "exit 1 if the expectation is not met within this many s (0 = "
-                       "no limit)", &timeout_s);
+  runner.options().add("timeout",
+                       "exit 1 if the expectation is not met within this many s (0 = "
+                       "no limit)",
+                       &timeout_s);
   return runner.run(argc, argv, [&](coop::dds::AgentContext& ctx) {
     if (!(period_s >= 0.05 && period_s <= 3600.0)) {
       throw std::invalid_argument("--period must be in [0.05, 3600] s");

@@ -35,8 +35,8 @@ std::vector<std::string> TeamMonitor::report(double interval_s) {
   std::vector<std::string> lines;
   for (auto& [name, v] : agents_) {
     const runtime::LatencySummary lat = v.stats.window_latency();
-    const double rate = interval_s > 0.0 ? static_cast<double>(v.samples_in_window) / interval_s
-                                         : 0.0;
+    const double rate =
+        interval_s > 0.0 ? static_cast<double>(v.samples_in_window) / interval_s : 0.0;
     char line[320];
     std::snprintf(line, sizeof(line),
                   "%-16s %-10s %-9s %6.1f Hz  seq %-6llu lost %-4llu latency p50 %7.1f us "
@@ -44,8 +44,7 @@ std::vector<std::string> TeamMonitor::report(double interval_s) {
                   name.c_str(), v.role.c_str(), v.state.c_str(), rate,
                   static_cast<unsigned long long>(v.stats.last_seq()),
                   static_cast<unsigned long long>(v.stats.lost()), lat.p50_us, lat.p99_us,
-                  v.alive ? "alive" : "NOT ALIVE", v.detail.empty() ? "" : "  ",
-                  v.detail.c_str());
+                  v.alive ? "alive" : "NOT ALIVE", v.detail.empty() ? "" : "  ", v.detail.c_str());
     lines.emplace_back(line);
     v.samples_in_window = 0;
     v.stats.reset_window();

@@ -1,0 +1,34 @@
+# Tests that use DDS. Label "dds": in-process participants. Label "process": real coop
+# processes. Every one runs through isolated.sh: as root it gets a fresh network namespace with
+# only a loopback interface, so test traffic cannot reach a real interface even by mistake.
+add_library(coop_test_process STATIC support/process.cpp)
+target_include_directories(coop_test_process PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(coop_test_process PUBLIC COOP_BIN_DIR="${CMAKE_BINARY_DIR}")
+coop_project_target(coop_test_process)
+
+set(COOP_ISOLATED ${CMAKE_CURRENT_SOURCE_DIR}/isolated.sh)
+
+function(coop_add_dds_test name label)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;DEPENDS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} coop_test_process GTest::gtest
+                                        GTest::gtest_main)
+  set_property(TARGET ${name} PROPERTY CROSSCOMPILING_EMULATOR ${COOP_ISOLATED})
+  coop_project_target(${name})
+  if(ARG_DEPENDS)
+    add_dependencies(${name} ${ARG_DEPENDS})
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+endfunction()
+
+coop_add_dds_test(dds_topics_test dds SOURCES dds_topics_test.cpp LIBS coop_dds)
+coop_add_dds_test(agent_process_test process SOURCES agent_process_test.cpp
+                  DEPENDS coop_heartbeat coop_monitor)
+
+# The network rule, proven: inside a namespace with a veth pair routed like a real NIC, the
+# default profile sends nothing on the veth, while Fast DDS's builtin transports do.
+add_test(NAME network_no_leak
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/network_no_leak_test.sh ${CMAKE_BINARY_DIR}
+                 ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(network_no_leak PROPERTIES LABELS "process;netns" SKIP_RETURN_CODE 77
+                     TIMEOUT 120)

@@ -126,7 +126,8 @@ AgentRunner::AgentRunner(std::string program, std::string role, std::string summ
   parser_.add("domain", "DDS domain id (0..232)", &common_.domain);
   parser_.add("profile", "participant profile name (default $COOP_PROFILE or coop_local)",
               &common_.profile);
-  parser_.add("profiles-file", "Fast DDS XML profiles file (default $COOP_PROFILES_FILE or the "
+  parser_.add("profiles-file",
+              "Fast DDS XML profiles file (default $COOP_PROFILES_FILE or the "
               "shipped core/dds/profiles/coop_profiles.xml)",
               &common_.profiles_file);
   parser_.add("log-level", "trace|debug|info|warn|error|off", &common_.log_level);
@@ -149,7 +150,8 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
   }
   const auto level = runtime::parse_log_level(common_.log_level);
   if (!level) {
-    std::fprintf(stderr, "%s: error: --log-level '%s' is not one of trace|debug|info|warn|error|off\n",
+    std::fprintf(stderr,
+                 "%s: error: --log-level '%s' is not one of trace|debug|info|warn|error|off\n",
                  program_.c_str(), common_.log_level.c_str());
     return 2;
   }
@@ -160,15 +162,14 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
   }
   const std::string name = common_.name.empty() ? default_name_ : common_.name;
   if (name.size() > 31) {
-    std::fprintf(stderr, "%s: error: --name '%s' is longer than 31 characters\n",
-                 program_.c_str(), name.c_str());
+    std::fprintf(stderr, "%s: error: --name '%s' is longer than 31 characters\n", program_.c_str(),
+                 name.c_str());
     return 2;
   }
   runtime::setup_logging(name, *level);
   route_fastdds_log_to_spdlog();
   if (common_.exit_with_parent && !runtime::exit_with_parent()) {
-    std::fprintf(stderr, "%s: start-up failed: parent process already exited\n",
-                 program_.c_str());
+    std::fprintf(stderr, "%s: start-up failed: parent process already exited\n", program_.c_str());
     return 1;
   }
 
@@ -189,8 +190,7 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
   {
     std::unique_ptr<AgentContext> ctx;
     try {
-      ctx = std::make_unique<AgentContext>(name, role_, *participant, stop,
-                                           common_.status_rate_hz);
+      ctx = std::make_unique<AgentContext>(name, role_, *participant, stop, common_.status_rate_hz);
       rc = body(*ctx);
     } catch (const std::exception& e) {
       if (ctx == nullptr) {

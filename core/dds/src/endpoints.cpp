@@ -31,7 +31,8 @@ const char* policy_name(fdds::QosPolicyId_t id) {
 }
 
 eprosima::fastrtps::Duration_t to_duration(double seconds) {
-  return seconds > 0.0 ? eprosima::fastrtps::Duration_t(seconds) : eprosima::fastrtps::c_TimeInfinite;
+  return seconds > 0.0 ? eprosima::fastrtps::Duration_t(seconds)
+                       : eprosima::fastrtps::c_TimeInfinite;
 }
 
 std::string profile_of(const TopicInfo& info, const std::string& override_profile) {
@@ -71,9 +72,8 @@ fdds::DataReaderQos reader_qos(Participant& participant, const TopicInfo& info,
   return qos;
 }
 
-fdds::DataWriter* create_writer(Participant& participant, fdds::Topic* topic,
-                                const TopicInfo& info, const WriterOptions& options,
-                                WriterListener* listener) {
+fdds::DataWriter* create_writer(Participant& participant, fdds::Topic* topic, const TopicInfo& info,
+                                const WriterOptions& options, WriterListener* listener) {
   const fdds::DataWriterQos qos = writer_qos(participant, info, options);
   fdds::DataWriter* writer =
       participant.publisher()->create_datawriter(topic, qos, listener, fdds::StatusMask::all());
@@ -84,9 +84,8 @@ fdds::DataWriter* create_writer(Participant& participant, fdds::Topic* topic,
   return writer;
 }
 
-fdds::DataReader* create_reader(Participant& participant, fdds::Topic* topic,
-                                const TopicInfo& info, const ReaderOptions& options,
-                                ReaderListenerBase* listener) {
+fdds::DataReader* create_reader(Participant& participant, fdds::Topic* topic, const TopicInfo& info,
+                                const ReaderOptions& options, ReaderListenerBase* listener) {
   const fdds::DataReaderQos qos = reader_qos(participant, info, options);
   fdds::DataReader* reader =
       participant.subscriber()->create_datareader(topic, qos, listener, fdds::StatusMask::all());

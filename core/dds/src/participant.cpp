@@ -4,9 +4,9 @@
 
 #include <cstdlib>
 
+#include <spdlog/spdlog.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/log/Log.hpp>
-#include <spdlog/spdlog.h>
 
 #ifndef COOP_SOURCE_PROFILES_FILE
 #error "COOP_SOURCE_PROFILES_FILE must be defined by the build"
@@ -54,9 +54,10 @@ Participant::Participant(const ParticipantOptions& options)
     throw DdsError("participant profile '" + profile_ + "' not found in '" + profiles_file_ + "'");
   }
   if (qos.transport().use_builtin_transports) {
-    spdlog::warn("participant profile '{}' enables Fast DDS's builtin transports: traffic may "
-                 "leave this machine",
-                 profile_);
+    spdlog::warn(
+        "participant profile '{}' enables Fast DDS's builtin transports: traffic may "
+        "leave this machine",
+        profile_);
   }
   if (!name_.empty()) {
     qos.name(name_);
@@ -73,8 +74,8 @@ Participant::Participant(const ParticipantOptions& options)
     factory->delete_participant(participant_);
     throw DdsError("cannot create the publisher/subscriber");
   }
-  spdlog::debug("participant '{}' on domain {} with profile '{}' from {}", name_, domain_,
-                profile_, profiles_file_);
+  spdlog::debug("participant '{}' on domain {} with profile '{}' from {}", name_, domain_, profile_,
+                profiles_file_);
 }
 
 Participant::~Participant() {
@@ -111,9 +112,21 @@ class SpdlogConsumer : public eprosima::fastdds::dds::LogConsumer {
  public:
   void Consume(const eprosima::fastdds::dds::Log::Entry& entry) override {
     using Kind = eprosima::fastdds::dds::Log::Kind;
-    const auto level = entry.kind == Kind::Error     ? spdlog::level::err
-                       : entry.kind == Kind::Warning ? spdlog::level::warn
-                                                     : spdlog::level::debug;
+    auto level = entry.kind == Kind::Error     ? spdlog::level::err
+                 : entry.kind == Kind::Warning ? spdlog::level::warn
+                                               : spdlog::level::debug;
+    // Known-benign warnings, demoted to debug so that real ones stand out: samples still in
+    // flight when a peer deletes its readers at shutdown; no MAC address inside a network
+    // namespace (Fast DDS then derives its GUID prefix from the IP); a shared-memory buffer
+    // recycled before a peer read it during the start-up discovery burst (discovery traffic is
+    // reliable and resent; the process tests check that no stream sample goes missing).
+    static const char* const kBenign[] = {"NO readers are listening", "Cannot get MAC addresses",
+                                          "Buffer is being invalidated"};
+    for (const char* benign : kBenign) {
+      if (entry.message.find(benign) != std::string::npos) {
+        level = spdlog::level::debug;
+      }
+    }
     spdlog::log(level, "[fastdds {}] {}", entry.context.category ? entry.context.category : "",
                 entry.message);
   }

@@ -19,8 +19,8 @@ std::optional<spdlog::level::level_enum> parse_log_level(const std::string& text
 }
 
 void setup_logging(const std::string& agent_name, spdlog::level::level_enum level) {
-  auto logger = std::make_shared<spdlog::logger>(
-      agent_name, std::make_shared<spdlog::sinks::stdout_sink_mt>());
+  auto logger = std::make_shared<spdlog::logger>(agent_name,
+                                                 std::make_shared<spdlog::sinks::stdout_sink_mt>());
   logger->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
   logger->set_level(level);
   logger->flush_on(spdlog::level::info);

@@ -10,7 +10,8 @@ RateLoop::RateLoop(double rate_hz) {
   if (!std::isfinite(rate_hz) || rate_hz <= 0.0 || rate_hz > 1e6) {
     throw std::invalid_argument("rate_hz must be in (0, 1e6], got " + std::to_string(rate_hz));
   }
-  period_ = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
+  period_ =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
 }
 
 bool RateLoop::wait_next(StopFlag& stop) {

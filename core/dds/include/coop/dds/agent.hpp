@@ -24,7 +24,7 @@ struct CommonOptions {
   std::string profile;        ///< participant profile (default: $COOP_PROFILE or coop_local)
   std::string profiles_file;  ///< XML profiles (default: $COOP_PROFILES_FILE or the shipped one)
   std::string log_level = "info";
-  std::string name;           ///< agent name (default: the role, or what the agent chooses)
+  std::string name;  ///< agent name (default: the role, or what the agent chooses)
   double status_rate_hz = 2.0;
   bool exit_with_parent = false;
 };

@@ -55,7 +55,8 @@ class Participant {
   /// The Topic for `def`, created (and its type registered) on first use.
   template <class T, class PubSub>
   eprosima::fastdds::dds::Topic* topic(const TopicDef<T, PubSub>& def) {
-    return topic_impl(def.info, +[]() -> eprosima::fastdds::dds::TopicDataType* { return new PubSub(); });
+    return topic_impl(
+        def.info, +[]() -> eprosima::fastdds::dds::TopicDataType* { return new PubSub(); });
   }
 
   eprosima::fastdds::dds::DomainParticipant* raw() { return participant_; }
@@ -67,8 +68,8 @@ class Participant {
   int domain() const { return domain_; }
 
  private:
-  eprosima::fastdds::dds::Topic* topic_impl(
-      const TopicInfo& info, eprosima::fastdds::dds::TopicDataType* (*make_type)());
+  eprosima::fastdds::dds::Topic* topic_impl(const TopicInfo& info,
+                                            eprosima::fastdds::dds::TopicDataType* (*make_type)());
 
   std::string name_;
   std::string profile_;

@@ -97,8 +97,8 @@ class Reader {
     if (callback_) {
       listener_.on_data = [this](eprosima::fastdds::dds::DataReader* r) { drain(r); };
     }
-    reader_ = detail::create_reader(participant, participant.topic(def), info_, options,
-                                    &listener_);
+    reader_ =
+        detail::create_reader(participant, participant.topic(def), info_, options, &listener_);
   }
   ~Reader() {
     reader_->set_listener(nullptr);

@@ -37,42 +37,38 @@ struct TopicDef {
 // X(id, topic name, type, idl file, qos profile, rate Hz, deadline s, keyed)
 // Deadlines: commands must arrive at least every 50 ms (5 periods at 100 Hz); the controller
 // and the robot agents treat a command older than its valid_for_s as stale in any case.
-#define COOP_TOPICS(X)                                                                        \
-  X(kSimClock, "coop/sim/clock", SimClock, "sim.idl", "stream", 100.0, 0.0, false)            \
-  X(kStepDone, "coop/sim/step_done", StepDone, "sim.idl", "lockstep", 0.0, 0.0, true)         \
-  X(kGroundTruth, "coop/sim/ground_truth", GroundTruth, "sim.idl", "stream", 100.0, 0.0,      \
-    false)                                                                                    \
-  X(kImu, "coop/uav/imu", Imu, "sensors.idl", "stream", 200.0, 0.0, false)                    \
-  X(kAltimeter, "coop/uav/altimeter", Altimeter, "sensors.idl", "stream", 50.0, 0.0, false)   \
-  X(kVelocitySensor, "coop/uav/velocity", VelocitySensor, "sensors.idl", "stream", 50.0, 0.0, \
-    false)                                                                                    \
-  X(kCamera, "coop/uav/camera", CameraFeatures, "sensors.idl", "stream", 30.0, 0.0, false)    \
-  X(kEncoders, "coop/ugv/encoders", WheelEncoders, "sensors.idl", "stream", 100.0, 0.0, true) \
-  X(kLaserScan, "coop/ugv/scan", LaserScan, "sensors.idl", "stream", 10.0, 0.0, true)         \
-  X(kRotorCmd, "coop/uav/rotor_cmd", RotorSpeedCommand, "commands.idl", "command", 500.0,     \
-    0.05, false)                                                                              \
-  X(kWheelCmd, "coop/ugv/wheel_cmd", WheelSpeedCommand, "commands.idl", "command", 100.0,     \
-    0.05, true)                                                                               \
-  X(kUavVelocityCmd, "coop/uav/velocity_cmd", UavVelocityCommand, "commands.idl", "command",  \
-    100.0, 0.05, false)                                                                       \
-  X(kUgvVelocityCmd, "coop/ugv/velocity_cmd", UgvVelocityCommand, "commands.idl", "command",  \
-    100.0, 0.05, true)                                                                        \
-  X(kOdometry, "coop/ugv/odometry", Odometry, "estimation.idl", "stream", 100.0, 0.0, true)   \
-  X(kEstimates, "coop/localizer/estimates", RelativeEstimates, "estimation.idl", "stream",    \
-    30.0, 0.0, false)                                                                         \
-  X(kObstacleAvoidance, "coop/ugv/oa", ObstacleAvoidance, "task.idl", "stream", 100.0, 0.0,   \
-    true)                                                                                     \
-  X(kWeightingGain, "coop/weighting/gain", WeightingGain, "task.idl", "stream", 100.0, 0.0,   \
-    false)                                                                                    \
-  X(kMission, "coop/mission", MissionSettings, "task.idl", "state", 0.0, 0.0, false)          \
-  X(kTaskStatus, "coop/controller/status", TaskStatus, "task.idl", "stream", 100.0, 0.0,      \
-    false)                                                                                    \
-  X(kAgentStatus, "coop/status", AgentStatus, "status.idl", "status", 2.0, 0.0, true)         \
+#define COOP_TOPICS(X)                                                                             \
+  X(kSimClock, "coop/sim/clock", SimClock, "sim.idl", "stream", 100.0, 0.0, false)                 \
+  X(kStepDone, "coop/sim/step_done", StepDone, "sim.idl", "lockstep", 0.0, 0.0, true)              \
+  X(kGroundTruth, "coop/sim/ground_truth", GroundTruth, "sim.idl", "stream", 100.0, 0.0, false)    \
+  X(kImu, "coop/uav/imu", Imu, "sensors.idl", "stream", 200.0, 0.0, false)                         \
+  X(kAltimeter, "coop/uav/altimeter", Altimeter, "sensors.idl", "stream", 50.0, 0.0, false)        \
+  X(kVelocitySensor, "coop/uav/velocity", VelocitySensor, "sensors.idl", "stream", 50.0, 0.0,      \
+    false)                                                                                         \
+  X(kCamera, "coop/uav/camera", CameraFeatures, "sensors.idl", "stream", 30.0, 0.0, false)         \
+  X(kEncoders, "coop/ugv/encoders", WheelEncoders, "sensors.idl", "stream", 100.0, 0.0, true)      \
+  X(kLaserScan, "coop/ugv/scan", LaserScan, "sensors.idl", "stream", 10.0, 0.0, true)              \
+  X(kRotorCmd, "coop/uav/rotor_cmd", RotorSpeedCommand, "commands.idl", "command", 500.0, 0.05,    \
+    false)                                                                                         \
+  X(kWheelCmd, "coop/ugv/wheel_cmd", WheelSpeedCommand, "commands.idl", "command", 100.0, 0.05,    \
+    true)                                                                                          \
+  X(kUavVelocityCmd, "coop/uav/velocity_cmd", UavVelocityCommand, "commands.idl", "command",       \
+    100.0, 0.05, false)                                                                            \
+  X(kUgvVelocityCmd, "coop/ugv/velocity_cmd", UgvVelocityCommand, "commands.idl", "command",       \
+    100.0, 0.05, true)                                                                             \
+  X(kOdometry, "coop/ugv/odometry", Odometry, "estimation.idl", "stream", 100.0, 0.0, true)        \
+  X(kEstimates, "coop/localizer/estimates", RelativeEstimates, "estimation.idl", "stream", 30.0,   \
+    0.0, false)                                                                                    \
+  X(kObstacleAvoidance, "coop/ugv/oa", ObstacleAvoidance, "task.idl", "stream", 100.0, 0.0, true)  \
+  X(kWeightingGain, "coop/weighting/gain", WeightingGain, "task.idl", "stream", 100.0, 0.0, false) \
+  X(kMission, "coop/mission", MissionSettings, "task.idl", "state", 0.0, 0.0, false)               \
+  X(kTaskStatus, "coop/controller/status", TaskStatus, "task.idl", "stream", 100.0, 0.0, false)    \
+  X(kAgentStatus, "coop/status", AgentStatus, "status.idl", "status", 2.0, 0.0, true)              \
   X(kTeamEvents, "coop/events", TeamEvent, "status.idl", "event", 0.0, 0.0, false)
 
 namespace topics {
 #define COOP_DECLARE_TOPIC(id, name, type, idl, qos, rate, deadline, keyed) \
-  inline const TopicDef<::coop::type, ::coop::type##PubSubType> id{        \
+  inline const TopicDef<::coop::type, ::coop::type##PubSubType> id{         \
       {name, "coop::" #type, idl, qos, rate, deadline, keyed}};
 COOP_TOPICS(COOP_DECLARE_TOPIC)
 #undef COOP_DECLARE_TOPIC

@@ -72,8 +72,8 @@ class Writer {
   template <class PubSub>
   Writer(Participant& participant, const TopicDef<T, PubSub>& def, WriterOptions options = {})
       : participant_(participant), info_(def.info), listener_(std::string(def.info.name)) {
-    writer_ = detail::create_writer(participant, participant.topic(def), info_, options,
-                                    &listener_);
+    writer_ =
+        detail::create_writer(participant, participant.topic(def), info_, options, &listener_);
   }
   ~Writer() { participant_.publisher()->delete_datawriter(writer_); }
   Writer(const Writer&) = delete;
@@ -102,6 +102,8 @@ class Writer {
   std::uint64_t failed() const { return failed_; }
   int matched() const { return listener_.matched(); }
   std::uint64_t deadline_missed() const { return listener_.deadline_missed(); }
+  /// Readers found with a QoS this writer cannot serve (each also logged as an error).
+  std::uint64_t incompatible() const { return listener_.incompatible(); }
   const TopicInfo& info() const { return info_; }
   eprosima::fastdds::dds::DataWriter* raw() { return writer_; }
 

@@ -1,0 +1,160 @@
+// In-process DDS tests (label dds): every topic of the table round-trips through its QoS
+// profile with the typed Writer/Reader, headers are stamped, the default participant profile is
+// the loopback-only one, and QoS mismatches are detected rather than silent.
+#include <chrono>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+
+#include "coop/dds/participant.hpp"
+#include "coop/dds/reader.hpp"
+#include "coop/dds/topics.hpp"
+#include "coop/dds/writer.hpp"
+#include "support/process.hpp"
+
+namespace coop::dds {
+namespace {
+
+using namespace std::chrono_literals;
+
+template <class Pred>
+bool eventually(Pred pred, std::chrono::milliseconds timeout = 5s) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (pred()) {
+      return true;
+    }
+    std::this_thread::sleep_for(5ms);
+  }
+  return pred();
+}
+
+class DdsTopics : public ::testing::Test {
+ protected:
+  DdsTopics() : participant_(ParticipantOptions{testing::unique_domain(), "", "", "topics_test"}) {}
+  Participant participant_;
+};
+
+template <class T, class PS>
+void round_trip(Participant& participant, const TopicDef<T, PS>& def) {
+  SCOPED_TRACE(std::string(def.info.name));
+  Reader<T> reader(participant, def);
+  Writer<T> writer(participant, def);
+  ASSERT_TRUE(eventually([&] { return writer.matched() >= 1; })) << "no match";
+  T sample;
+  sample.header().sim_time_s(12.5);
+  std::vector<T> got;
+  // Volatile best-effort topics may drop a sample written during matching: retry a few times.
+  for (int i = 0; i < 50 && got.empty(); ++i) {
+    ASSERT_TRUE(writer.write(sample));
+    eventually([&] { return reader.take(got) > 0; }, 100ms);
+  }
+  ASSERT_FALSE(got.empty());
+  const auto& h = got.front().header();
+  EXPECT_GE(h.seq(), 1u);
+  EXPECT_EQ(h.sim_time_s(), 12.5);
+  EXPECT_EQ(h.sender().to_string(), "topics_test");
+  EXPECT_GT(h.wall_time_ns(), 0);
+  // A sample written without an origin is its own origin.
+  EXPECT_EQ(h.origin().wall_time_ns(), h.wall_time_ns());
+  EXPECT_EQ(h.origin().seq(), h.seq());
+}
+
+TEST_F(DdsTopics, EveryTopicRoundTripsThroughItsProfile) {
+#define COOP_ROUND_TRIP(id, name, type, idl, qos, rate, deadline, keyed) \
+  round_trip(participant_, topics::id);
+  COOP_TOPICS(COOP_ROUND_TRIP)
+#undef COOP_ROUND_TRIP
+}
+
+TEST_F(DdsTopics, TopicNamesAreUniqueAndFindable) {
+  for (const TopicInfo& info : all_topics()) {
+    const TopicInfo* found = find_topic(info.name);
+    ASSERT_NE(found, nullptr);
+    EXPECT_EQ(found, &info) << info.name << " declared twice";
+  }
+  EXPECT_EQ(find_topic("coop/no/such"), nullptr);
+}
+
+TEST_F(DdsTopics, OriginSetByCallerIsKept) {
+  Reader<Odometry> reader(participant_, topics::kOdometry);
+  Writer<Odometry> writer(participant_, topics::kOdometry);
+  ASSERT_TRUE(eventually([&] { return writer.matched() >= 1; }));
+  Odometry odo;
+  odo.robot_id(3);
+  odo.header().origin().wall_time_ns(42);
+  odo.header().origin().seq(7);
+  std::vector<Odometry> got;
+  for (int i = 0; i < 50 && got.empty(); ++i) {
+    writer.write(odo);
+    eventually([&] { return reader.take(got) > 0; }, 100ms);
+  }
+  ASSERT_FALSE(got.empty());
+  EXPECT_EQ(got[0].header().origin().wall_time_ns(), 42);
+  EXPECT_EQ(got[0].header().origin().seq(), 7u);
+  EXPECT_EQ(got[0].robot_id(), 3u);
+}
+
+TEST_F(DdsTopics, CallbackReaderDeliversOnArrival) {
+  std::atomic<int> calls{0};
+  Reader<Altimeter> reader(participant_, topics::kAltimeter,
+                           [&](const Altimeter& a, const eprosima::fastdds::dds::SampleInfo&) {
+                             if (a.height_m() == 1.5) {
+                               ++calls;
+                             }
+                           });
+  Writer<Altimeter> writer(participant_, topics::kAltimeter);
+  ASSERT_TRUE(eventually([&] { return writer.matched() >= 1; }));
+  Altimeter a;
+  a.height_m(1.5);
+  for (int i = 0; i < 50 && calls.load() == 0; ++i) {
+    writer.write(a);
+    eventually([&] { return calls.load() > 0; }, 100ms);
+  }
+  EXPECT_GT(calls.load(), 0);
+}
+
+TEST_F(DdsTopics, IncompatibleQosIsDetectedNotSilent) {
+  // A reliable reader cannot be served by a best-effort writer.
+  ReaderOptions reliable;
+  reliable.qos_profile = "state";
+  Reader<Altimeter> reader(participant_, topics::kAltimeter, {}, reliable);
+  Writer<Altimeter> writer(participant_, topics::kAltimeter);
+  EXPECT_TRUE(eventually([&] { return writer.incompatible() >= 1; }));
+  EXPECT_EQ(writer.matched(), 0);
+}
+
+TEST_F(DdsTopics, UnknownEndpointProfileThrowsNamingIt) {
+  WriterOptions o;
+  o.qos_profile = "no_such_endpoint_profile";
+  try {
+    Writer<Altimeter> writer(participant_, topics::kAltimeter, o);
+    FAIL() << "expected DdsError";
+  } catch (const DdsError& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_endpoint_profile"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("coop/uav/altimeter"), std::string::npos);
+  }
+}
+
+TEST(DefaultProfile, IsSharedMemoryPlusLoopbackUdpWithoutBuiltinTransports) {
+  Participant p(ParticipantOptions{testing::unique_domain(), "", "", "profile_probe"});
+  EXPECT_EQ(p.profile(), kDefaultProfile);
+  const auto qos = p.raw()->get_qos();
+  EXPECT_FALSE(qos.transport().use_builtin_transports);
+  ASSERT_EQ(qos.transport().user_transports.size(), 2u);
+  bool udp_loopback_only = false;
+  for (const auto& t : qos.transport().user_transports) {
+    if (auto udp =
+            std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t)) {
+      udp_loopback_only =
+          udp->interfaceWhiteList.size() == 1 && udp->interfaceWhiteList[0] == "127.0.0.1";
+    }
+  }
+  EXPECT_TRUE(udp_loopback_only);
+}
+
+}  // namespace
+}  // namespace coop::dds

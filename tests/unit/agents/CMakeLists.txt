@@ -1,0 +1,1 @@
+coop_add_unit_test(coop_monitor_test SOURCES team_monitor_test.cpp LIBS coop_monitor_core)

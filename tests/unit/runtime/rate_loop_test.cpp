@@ -1,0 +1,56 @@
+#include "coop/runtime/rate_loop.hpp"
+
+#include <thread>
+
+#include <gtest/gtest.h>
+
+namespace coop::runtime {
+namespace {
+
+using namespace std::chrono_literals;
+
+TEST(RateLoop, RejectsInvalidRates) {
+  EXPECT_THROW(RateLoop(0.0), std::invalid_argument);
+  EXPECT_THROW(RateLoop(-5.0), std::invalid_argument);
+  EXPECT_THROW(RateLoop(std::numeric_limits<double>::quiet_NaN()), std::invalid_argument);
+  EXPECT_THROW(RateLoop(std::numeric_limits<double>::infinity()), std::invalid_argument);
+}
+
+TEST(RateLoop, PeriodMatchesRate) { EXPECT_NEAR(RateLoop(250.0).period_s(), 0.004, 1e-9); }
+
+TEST(RateLoop, SlowIterationsAreCountedAsOverruns) {
+  RateLoop loop(1000.0);
+  StopFlag stop;
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_TRUE(loop.wait_next(stop));
+    std::this_thread::sleep_for(3ms);  // three periods of work
+  }
+  EXPECT_EQ(loop.iterations(), 5u);
+  EXPECT_GE(loop.overruns(), 4u);
+}
+
+TEST(RateLoop, FastIterationsDoNotOverrun) {
+  RateLoop loop(50.0);
+  StopFlag stop;
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_TRUE(loop.wait_next(stop));
+  }
+  EXPECT_EQ(loop.overruns(), 0u);
+}
+
+TEST(RateLoop, StopInterruptsTheSleepAtOnce) {
+  RateLoop loop(0.1);  // one tick every 10 s
+  StopFlag stop;
+  ASSERT_TRUE(loop.wait_next(stop));  // first tick is immediate
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(20ms);
+    stop.request();
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_FALSE(loop.wait_next(stop));
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);
+  stopper.join();
+}
+
+}  // namespace
+}  // namespace coop::runtime
