@@ -5,7 +5,8 @@ add_library(coop_runtime STATIC
   src/rate_loop.cpp
   src/stop.cpp
   src/logging.cpp
-  src/stream_stats.cpp)
+  src/stream_stats.cpp
+  src/marks.cpp)
 target_include_directories(coop_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(coop_runtime PUBLIC spdlog::spdlog Threads::Threads)
 coop_project_target(coop_runtime)

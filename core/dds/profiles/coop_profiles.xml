@@ -19,6 +19,8 @@
     event     aperiodic events: reliable, transient local, keep last 32
     status    agent status/liveliness: best effort, keep last 1, MANUAL_BY_TOPIC lease 1.5 s
     lockstep  lockstep protocol: reliable, volatile, keep last 8
+  With - -time-mode lockstep, a profile X_lockstep (if present) replaces X: stream_lockstep and
+  command_lockstep are reliable with deeper histories so that no sample of a tick is lost.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -259,6 +261,83 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- Lockstep variants: used instead of X when a process runs with - -time-mode lockstep
+         (both ends do), so that no sample of a tick can be dropped or overwritten. -->
+    <data_writer profile_name="stream_lockstep">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>8192</max_samples>
+          <max_instances>128</max_instances>
+          <max_samples_per_instance>64</max_samples_per_instance>
+          <allocated_samples>4</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="stream_lockstep">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>8192</max_samples>
+          <max_instances>128</max_instances>
+          <max_samples_per_instance>64</max_samples_per_instance>
+          <allocated_samples>4</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+    <data_writer profile_name="command_lockstep">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>2048</max_samples>
+          <max_instances>128</max_instances>
+          <max_samples_per_instance>16</max_samples_per_instance>
+          <allocated_samples>4</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>2</sec></lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="command_lockstep">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>2048</max_samples>
+          <max_instances>128</max_instances>
+          <max_samples_per_instance>16</max_samples_per_instance>
+          <allocated_samples>4</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>2</sec></lease_duration>
+        </liveliness>
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>

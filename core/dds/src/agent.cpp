@@ -34,12 +34,13 @@ const char* state_name(AgentState s) {
 }  // namespace
 
 AgentContext::AgentContext(std::string name, std::string role, Participant& participant,
-                           runtime::StopFlag& stop, double status_rate_hz)
+                           runtime::StopFlag& stop, const CommonOptions& options)
     : name_(std::move(name)),
       role_(std::move(role)),
       participant_(participant),
       stop_(stop),
-      status_period_s_(status_rate_hz > 0.0 ? 1.0 / status_rate_hz : 0.0),
+      options_(options),
+      status_period_s_(options.status_rate_hz > 0.0 ? 1.0 / options.status_rate_hz : 0.0),
       status_writer_(participant, topics::kAgentStatus),
       start_ns_(runtime::wall_time_ns()) {
   if (status_period_s_ > 0.0) {
@@ -134,6 +135,14 @@ AgentRunner::AgentRunner(std::string program, std::string role, std::string summ
   parser_.add("name", "agent name on the bus (default: the role)", &common_.name);
   parser_.add("status-rate", "coop/status publication rate, Hz (0 = only on change)",
               &common_.status_rate_hz);
+  parser_.add("time-mode", "realtime (paced by the wall clock) | lockstep (paced by coop_sim)",
+              &common_.time_mode);
+  parser_.add("lockstep-after",
+              "lockstep: comma-separated agents whose outputs of a tick this agent consumes in "
+              "the same tick",
+              &common_.lockstep_after);
+  parser_.add("lockstep-timeout", "lockstep: longest wait for one tick's inputs, s",
+              &common_.lockstep_timeout_s);
   parser_.add_flag("exit-with-parent", "exit when the parent process exits (used by coopctl)",
                    &common_.exit_with_parent);
 }
@@ -160,6 +169,16 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
     std::fprintf(stderr, "%s: error: --status-rate must be in [0, 1000]\n", program_.c_str());
     return 2;
   }
+  if (common_.time_mode != "realtime" && common_.time_mode != "lockstep") {
+    std::fprintf(stderr, "%s: error: --time-mode '%s' is not realtime or lockstep\n",
+                 program_.c_str(), common_.time_mode.c_str());
+    return 2;
+  }
+  if (!(common_.lockstep_timeout_s > 0.0 && common_.lockstep_timeout_s <= 3600.0)) {
+    std::fprintf(stderr, "%s: error: --lockstep-timeout must be in (0, 3600] s\n",
+                 program_.c_str());
+    return 2;
+  }
   const std::string name = common_.name.empty() ? default_name_ : common_.name;
   if (name.size() > 31) {
     std::fprintf(stderr, "%s: error: --name '%s' is longer than 31 characters\n", program_.c_str(),
@@ -183,14 +202,17 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
     std::fprintf(stderr, "%s: start-up failed: %s\n", program_.c_str(), e.what());
     return 1;
   }
-  spdlog::info("started: role {}, domain {}, profile '{}', pid {}", role_, common_.domain,
-               participant->profile(), getpid());
+  if (common_.time_mode == "lockstep") {
+    participant->set_endpoint_profile_suffix("_lockstep");
+  }
+  spdlog::info("started: role {}, domain {}, profile '{}', {} time, pid {}", role_, common_.domain,
+               participant->profile(), common_.time_mode, getpid());
 
   int rc = 0;
   {
     std::unique_ptr<AgentContext> ctx;
     try {
-      ctx = std::make_unique<AgentContext>(name, role_, *participant, stop, common_.status_rate_hz);
+      ctx = std::make_unique<AgentContext>(name, role_, *participant, stop, common_);
       rc = body(*ctx);
     } catch (const std::exception& e) {
       if (ctx == nullptr) {

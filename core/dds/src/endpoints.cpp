@@ -45,8 +45,13 @@ fdds::DataWriterQos writer_qos(Participant& participant, const TopicInfo& info,
                                const WriterOptions& options) {
   const std::string profile = profile_of(info, options.qos_profile);
   fdds::DataWriterQos qos;
-  if (participant.publisher()->get_datawriter_qos_from_profile(profile, qos) !=
-      ReturnCode_t::RETCODE_OK) {
+  const std::string variant = profile + participant.endpoint_profile_suffix();
+  if (!participant.endpoint_profile_suffix().empty() &&
+      participant.publisher()->get_datawriter_qos_from_profile(variant, qos) ==
+          ReturnCode_t::RETCODE_OK) {
+    // the lockstep variant
+  } else if (participant.publisher()->get_datawriter_qos_from_profile(profile, qos) !=
+             ReturnCode_t::RETCODE_OK) {
     throw DdsError("topic " + std::string(info.name) + ": writer profile '" + profile +
                    "' not found in " + participant.profiles_file());
   }
@@ -62,8 +67,13 @@ fdds::DataReaderQos reader_qos(Participant& participant, const TopicInfo& info,
                                const ReaderOptions& options) {
   const std::string profile = profile_of(info, options.qos_profile);
   fdds::DataReaderQos qos;
-  if (participant.subscriber()->get_datareader_qos_from_profile(profile, qos) !=
-      ReturnCode_t::RETCODE_OK) {
+  const std::string variant = profile + participant.endpoint_profile_suffix();
+  if (!participant.endpoint_profile_suffix().empty() &&
+      participant.subscriber()->get_datareader_qos_from_profile(variant, qos) ==
+          ReturnCode_t::RETCODE_OK) {
+    // the lockstep variant
+  } else if (participant.subscriber()->get_datareader_qos_from_profile(profile, qos) !=
+             ReturnCode_t::RETCODE_OK) {
     throw DdsError("topic " + std::string(info.name) + ": reader profile '" + profile +
                    "' not found in " + participant.profiles_file());
   }

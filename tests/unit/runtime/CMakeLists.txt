@@ -1,3 +1,3 @@
 coop_add_unit_test(coop_runtime_test
-  SOURCES options_test.cpp rate_loop_test.cpp stream_stats_test.cpp stop_test.cpp
+  SOURCES options_test.cpp rate_loop_test.cpp stream_stats_test.cpp stop_test.cpp marks_test.cpp
   LIBS coop_runtime)

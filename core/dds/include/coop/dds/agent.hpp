@@ -27,13 +27,16 @@ struct CommonOptions {
   std::string name;  ///< agent name (default: the role, or what the agent chooses)
   double status_rate_hz = 2.0;
   bool exit_with_parent = false;
+  std::string time_mode = "realtime";  ///< realtime | lockstep (see step_driver.hpp)
+  std::string lockstep_after;          ///< comma-separated agents whose tick output we consume
+  double lockstep_timeout_s = 2.0;     ///< longest wait for one tick's inputs
 };
 
 /// Handed to an agent's body: identity, participant, stop flag, status reporting and the loop.
 class AgentContext {
  public:
   AgentContext(std::string name, std::string role, Participant& participant,
-               runtime::StopFlag& stop, double status_rate_hz);
+               runtime::StopFlag& stop, const CommonOptions& options);
   ~AgentContext();
   AgentContext(const AgentContext&) = delete;
   AgentContext& operator=(const AgentContext&) = delete;
@@ -43,6 +46,9 @@ class AgentContext {
   Participant& participant() { return participant_; }
   runtime::StopFlag& stop_flag() { return stop_; }
   bool stop_requested() const { return stop_.requested(); }
+  /// The common options this process was started with (time mode, lockstep peers, ...).
+  const CommonOptions& options() const { return options_; }
+  bool lockstep() const { return options_.time_mode == "lockstep"; }
 
   /// Calls `fn` at `rate_hz` until a stop is requested; overruns appear in the status.
   void run_loop(double rate_hz, const std::function<void()>& fn);
@@ -67,6 +73,7 @@ class AgentContext {
   std::string role_;
   Participant& participant_;
   runtime::StopFlag& stop_;
+  CommonOptions options_;
   double status_period_s_;
   Writer<AgentStatus> status_writer_;
   std::mutex status_mutex_;

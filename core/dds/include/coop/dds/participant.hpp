@@ -67,6 +67,11 @@ class Participant {
   const std::string& profiles_file() const { return profiles_file_; }
   int domain() const { return domain_; }
 
+  /// Endpoint profile variant: with suffix "_lockstep", a topic whose table profile is X uses
+  /// X_lockstep when the XML defines it (both ends of a lockstep run set the same suffix).
+  void set_endpoint_profile_suffix(std::string suffix) { endpoint_suffix_ = std::move(suffix); }
+  const std::string& endpoint_profile_suffix() const { return endpoint_suffix_; }
+
  private:
   eprosima::fastdds::dds::Topic* topic_impl(const TopicInfo& info,
                                             eprosima::fastdds::dds::TopicDataType* (*make_type)());
@@ -75,6 +80,7 @@ class Participant {
   std::string profile_;
   std::string profiles_file_;
   int domain_ = 0;
+  std::string endpoint_suffix_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -15,6 +15,7 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
 #include "coop/dds/participant.hpp"
+#include "coop/runtime/marks.hpp"
 
 namespace coop::dds {
 
@@ -92,6 +93,7 @@ class Reader {
          ReaderOptions options = {})
       : participant_(participant),
         info_(def.info),
+        topic_name_(def.info.name),
         listener_(std::string(def.info.name)),
         callback_(std::move(callback)) {
     if (callback_) {
@@ -127,6 +129,10 @@ class Reader {
     return n;
   }
 
+  /// After each sample has been handed to the callback, records (topic, sender, seq) in `table`
+  /// (lockstep: the driver waits on these marks). Set before samples can arrive.
+  void set_mark_table(runtime::MarkTable* table) { marks_ = table; }
+
   /// Called (on a Fast DDS thread) when a matched writer becomes alive or not alive.
   void on_liveliness(std::function<void(const LivelinessEvent&)> fn) {
     listener_.on_liveliness = std::move(fn);
@@ -146,14 +152,20 @@ class Reader {
       if (info.valid_data) {
         ++received_;
         callback_(scratch_, info);
+        if (marks_ != nullptr) {
+          marks_->note(topic_name_, scratch_.header().sender().to_string(),
+                       scratch_.header().seq());
+        }
       }
     }
   }
 
   Participant& participant_;
   TopicInfo info_;
+  std::string topic_name_;
   detail::ReaderListenerBase listener_;
   Callback callback_;
+  runtime::MarkTable* marks_ = nullptr;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   T scratch_;
   std::atomic<std::uint64_t> received_{0};
