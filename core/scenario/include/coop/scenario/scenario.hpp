@@ -1,0 +1,29 @@
+/// @file
+/// Scenario files: protobuf text format (schema idl/scenario.proto), loaded with errors that
+/// name the file, line, column and field. No DDS here.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+#include "scenario.pb.h"
+
+namespace coop::scenario {
+
+/// A malformed or invalid scenario. what() reads "FILE:LINE:COLUMN: FIELD: problem".
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Parses `path` and validates every value (ranges, duplicate ids, team size, overlaps at
+/// start). Throws ScenarioError on the first problem; nothing is returned partially.
+Scenario load_scenario_file(const std::string& path);
+
+/// The same for text already in memory; `origin` names it in messages.
+Scenario parse_scenario(const std::string& text, const std::string& origin);
+
+/// Largest team the DDS types carry (idl/common.idl kMaxUgvs).
+inline constexpr int kMaxUgvs = 64;
+
+}  // namespace coop::scenario

@@ -1,0 +1,180 @@
+#include "coop/scenario/scenario.hpp"
+
+#include <google/protobuf/io/tokenizer.h>
+#include <google/protobuf/text_format.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace coop::scenario {
+namespace {
+
+namespace pb = google::protobuf;
+
+class Collector : public pb::io::ErrorCollector {
+ public:
+  explicit Collector(std::string origin) : origin_(std::move(origin)) {}
+  void AddError(int line, pb::io::ColumnNumber column, const std::string& message) override {
+    if (first_.empty()) {
+      first_ = origin_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": " +
+               message;
+    }
+  }
+  void AddWarning(int, pb::io::ColumnNumber, const std::string&) override {}
+  const std::string& first() const { return first_; }
+
+ private:
+  std::string origin_;
+  std::string first_;
+};
+
+/// Finds where a field was written, for messages about values.
+class Locator {
+ public:
+  Locator(std::string origin, const pb::TextFormat::ParseInfoTree& tree)
+      : origin_(std::move(origin)), tree_(tree) {}
+
+  /// `path` is a list of (field name, index) from the root message.
+  [[noreturn]] void fail(const pb::Message& root,
+                         const std::vector<std::pair<std::string, int>>& path,
+                         const std::string& problem) const {
+    const pb::TextFormat::ParseInfoTree* tree = &tree_;
+    const pb::Descriptor* desc = root.GetDescriptor();
+    pb::TextFormat::ParseLocation loc;
+    std::string dotted;
+    for (std::size_t k = 0; k < path.size() && tree != nullptr && desc != nullptr; ++k) {
+      const pb::FieldDescriptor* field = desc->FindFieldByName(path[k].first);
+      if (field == nullptr) {
+        break;
+      }
+      const int index = field->is_repeated() ? path[k].second : -1;
+      const pb::TextFormat::ParseLocation here = tree->GetLocation(field, index);
+      if (here.line >= 0) {
+        loc = here;
+      }
+      dotted += (dotted.empty() ? "" : ".") + path[k].first +
+                (field->is_repeated() ? "[" + std::to_string(path[k].second) + "]" : "");
+      if (field->type() == pb::FieldDescriptor::TYPE_MESSAGE) {
+        tree = tree->GetTreeForNested(field, index);
+        desc = field->message_type();
+      } else {
+        tree = nullptr;
+      }
+    }
+    std::string where = origin_;
+    if (loc.line >= 0) {
+      where += ":" + std::to_string(loc.line + 1) + ":" + std::to_string(loc.column + 1);
+    }
+    throw ScenarioError(where + ": " + dotted + ": " + problem);
+  }
+
+ private:
+  std::string origin_;
+  const pb::TextFormat::ParseInfoTree& tree_;
+};
+
+using Path = std::vector<std::pair<std::string, int>>;
+
+void validate(const Scenario& s, const Locator& at) {
+  const auto finite = [](double v) { return std::isfinite(v); };
+  const auto check = [&](bool ok, const Path& path, const std::string& problem) {
+    if (!ok) {
+      at.fail(s, path, problem);
+    }
+  };
+  check(!s.name().empty(), {{"name", -1}}, "must be set");
+  check(s.ugvs_size() <= kMaxUgvs, {{"ugvs", kMaxUgvs}},
+        "at most " + std::to_string(kMaxUgvs) + " UGVs (the DDS types' bound)");
+  check(finite(s.uav().position_m().x()) && finite(s.uav().position_m().y()) &&
+            finite(s.uav().position_m().z()),
+        {{"uav", -1}, {"position_m", -1}}, "must be finite");
+  check(s.uav().position_m().z() >= 0.0, {{"uav", -1}, {"position_m", -1}, {"z", -1}},
+        "must be >= 0 (the ground is z = 0)");
+  std::set<std::uint32_t> ids;
+  for (int i = 0; i < s.ugvs_size(); ++i) {
+    const UgvSpec& u = s.ugvs(i);
+    check(u.id() > 0, {{"ugvs", i}, {"id", -1}}, "must be > 0");
+    check(ids.insert(u.id()).second, {{"ugvs", i}, {"id", -1}},
+          "duplicate robot id " + std::to_string(u.id()));
+    check(finite(u.position_m().x()) && finite(u.position_m().y()) && finite(u.heading_rad()),
+          {{"ugvs", i}, {"position_m", -1}}, "must be finite");
+  }
+  for (int i = 0; i < s.obstacles_size(); ++i) {
+    const Obstacle& o = s.obstacles(i);
+    check(finite(o.center_m().x()) && finite(o.center_m().y()),
+          {{"obstacles", i}, {"center_m", -1}}, "must be finite");
+    check(finite(o.radius_m()) && o.radius_m() > 0.0, {{"obstacles", i}, {"radius_m", -1}},
+          "must be > 0");
+  }
+  const SensorNoise& n = s.noise();
+  const std::pair<const char*, double> sigmas[] = {
+      {"camera_pixel_sigma", n.camera_pixel_sigma()},
+      {"camera_false_positive_rate", n.camera_false_positive_rate()},
+      {"imu_gyro_sigma_rad_s", n.imu_gyro_sigma_rad_s()},
+      {"imu_accel_sigma_m_s2", n.imu_accel_sigma_m_s2()},
+      {"altimeter_sigma_m", n.altimeter_sigma_m()},
+      {"velocity_sigma_m_s", n.velocity_sigma_m_s()},
+      {"encoder_sigma_rad", n.encoder_sigma_rad()},
+      {"laser_sigma_m", n.laser_sigma_m()}};
+  for (const auto& [field, value] : sigmas) {
+    check(finite(value) && value >= 0.0, {{"noise", -1}, {field, -1}}, "must be >= 0");
+  }
+  check(finite(n.camera_miss_probability()) && n.camera_miss_probability() >= 0.0 &&
+            n.camera_miss_probability() <= 1.0,
+        {{"noise", -1}, {"camera_miss_probability", -1}}, "must be in [0, 1]");
+  const Rates& r = s.rates();
+  const std::pair<const char*, double> rates[] = {
+      {"physics_hz", r.physics_hz()},   {"camera_hz", r.camera_hz()},
+      {"imu_hz", r.imu_hz()},           {"altimeter_hz", r.altimeter_hz()},
+      {"velocity_hz", r.velocity_hz()}, {"encoder_hz", r.encoder_hz()},
+      {"laser_hz", r.laser_hz()},       {"controller_hz", r.controller_hz()}};
+  for (const auto& [field, value] : rates) {
+    // 0 means "the default"; an explicit value must be a usable rate.
+    check(finite(value) && value >= 0.0 && value <= 100000.0, {{"rates", -1}, {field, -1}},
+          "must be a rate in (0, 100000] Hz, or 0 for the default");
+  }
+  check(finite(s.duration_s()) && s.duration_s() >= 0.0, {{"duration_s", -1}}, "must be >= 0");
+  if (s.has_mission()) {
+    const Mission& m = s.mission();
+    check(finite(m.gamma_star()) && m.gamma_star() > 0.0, {{"mission", -1}, {"gamma_star", -1}},
+          "must be > 0");
+    check(finite(m.formation_radius_m()) && m.formation_radius_m() >= 0.0,
+          {{"mission", -1}, {"formation_radius_m", -1}}, "must be >= 0");
+    check(finite(m.k_p().x()) && finite(m.k_p().y()) && finite(m.k_p().z()) && m.k_p().x() > 0 &&
+              m.k_p().y() > 0 && m.k_p().z() > 0,
+          {{"mission", -1}, {"k_p", -1}}, "every component must be > 0");
+    check(finite(m.k_s()) && m.k_s() >= 0.0, {{"mission", -1}, {"k_s", -1}}, "must be >= 0");
+    check(finite(m.k_oa_s_m()) && m.k_oa_s_m() >= 0.0, {{"mission", -1}, {"k_oa_s_m", -1}},
+          "must be >= 0");
+  }
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& text, const std::string& origin) {
+  Scenario s;
+  pb::TextFormat::Parser parser;
+  Collector collector(origin);
+  pb::TextFormat::ParseInfoTree tree;
+  parser.RecordErrorsTo(&collector);
+  parser.WriteLocationsTo(&tree);
+  if (!parser.ParseFromString(text, &s)) {
+    throw ScenarioError(collector.first().empty() ? origin + ": cannot parse" : collector.first());
+  }
+  validate(s, Locator(origin, tree));
+  return s;
+}
+
+Scenario load_scenario_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) {
+    throw ScenarioError(path + ": cannot open the scenario file");
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_scenario(text.str(), path);
+}
+
+}  // namespace coop::scenario

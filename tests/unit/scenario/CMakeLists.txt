@@ -1,0 +1,1 @@
+coop_add_unit_test(coop_scenario_test SOURCES scenario_test.cpp LIBS coop_scenario)
