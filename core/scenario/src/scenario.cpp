@@ -109,31 +109,42 @@ void validate(const Scenario& s, const Locator& at) {
           "must be > 0");
   }
   const SensorNoise& n = s.noise();
-  const std::pair<const char*, double> sigmas[] = {
-      {"camera_pixel_sigma", n.camera_pixel_sigma()},
-      {"camera_false_positive_rate", n.camera_false_positive_rate()},
-      {"imu_gyro_sigma_rad_s", n.imu_gyro_sigma_rad_s()},
-      {"imu_accel_sigma_m_s2", n.imu_accel_sigma_m_s2()},
-      {"altimeter_sigma_m", n.altimeter_sigma_m()},
-      {"velocity_sigma_m_s", n.velocity_sigma_m_s()},
-      {"encoder_sigma_rad", n.encoder_sigma_rad()},
-      {"laser_sigma_m", n.laser_sigma_m()}};
-  for (const auto& [field, value] : sigmas) {
-    check(finite(value) && value >= 0.0, {{"noise", -1}, {field, -1}}, "must be >= 0");
+  const pb::Reflection* noise_refl = n.GetReflection();
+  const pb::Descriptor* noise_desc = n.GetDescriptor();
+  for (int f = 0; f < noise_desc->field_count(); ++f) {
+    const pb::FieldDescriptor* field = noise_desc->field(f);
+    if (!noise_refl->HasField(n, field)) {
+      continue;
+    }
+    const double value = noise_refl->GetDouble(n, field);
+    const bool probability = field->name() == "camera_miss_probability";
+    check(finite(value) && value >= 0.0 && (!probability || value <= 1.0),
+          {{"noise", -1}, {field->name(), -1}}, probability ? "must be in [0, 1]" : "must be >= 0");
   }
-  check(finite(n.camera_miss_probability()) && n.camera_miss_probability() >= 0.0 &&
-            n.camera_miss_probability() <= 1.0,
-        {{"noise", -1}, {"camera_miss_probability", -1}}, "must be in [0, 1]");
   const Rates& r = s.rates();
-  const std::pair<const char*, double> rates[] = {
-      {"physics_hz", r.physics_hz()},   {"camera_hz", r.camera_hz()},
-      {"imu_hz", r.imu_hz()},           {"altimeter_hz", r.altimeter_hz()},
-      {"velocity_hz", r.velocity_hz()}, {"encoder_hz", r.encoder_hz()},
-      {"laser_hz", r.laser_hz()},       {"controller_hz", r.controller_hz()}};
-  for (const auto& [field, value] : rates) {
-    // 0 means "the default"; an explicit value must be a usable rate.
-    check(finite(value) && value >= 0.0 && value <= 100000.0, {{"rates", -1}, {field, -1}},
-          "must be a rate in (0, 100000] Hz, or 0 for the default");
+  const pb::Reflection* rates_refl = r.GetReflection();
+  const pb::Descriptor* rates_desc = r.GetDescriptor();
+  for (int f = 0; f < rates_desc->field_count(); ++f) {
+    const pb::FieldDescriptor* field = rates_desc->field(f);
+    if (!rates_refl->HasField(r, field)) {
+      continue;
+    }
+    const double value = rates_refl->GetDouble(r, field);
+    check(finite(value) && value > 0.0 && value <= 100000.0, {{"rates", -1}, {field->name(), -1}},
+          "must be a rate in (0, 100000] Hz");
+  }
+  if (s.has_command_timeout_s()) {
+    check(finite(s.command_timeout_s()) && s.command_timeout_s() > 0.0, {{"command_timeout_s", -1}},
+          "must be > 0");
+  }
+  const Wind& w = s.wind();
+  for (const auto& [field, value] :
+       {std::pair<const char*, double>{"turbulence_sigma_m_s", w.turbulence_sigma_m_s()},
+        {"turbulence_time_constant_s", w.turbulence_time_constant_s()},
+        {"gust_rate_hz", w.gust_rate_hz()},
+        {"gust_peak_m_s", w.gust_peak_m_s()},
+        {"gust_duration_s", w.gust_duration_s()}}) {
+    check(finite(value) && value >= 0.0, {{"wind", -1}, {field, -1}}, "must be >= 0");
   }
   check(finite(s.duration_s()) && s.duration_s() >= 0.0, {{"duration_s", -1}}, "must be >= 0");
   if (s.has_mission()) {

@@ -67,6 +67,9 @@ TEST(Scenario, NegativeRateAndProbabilityOutOfRangeRejected) {
   EXPECT_NE(error_of(std::string(kGood) + "rates { camera_hz: -30 }\n")
                 .find("rates.camera_hz: must be a rate"),
             std::string::npos);
+  EXPECT_NE(error_of(std::string(kGood) + "rates { physics_hz: 0 }\n")
+                .find("rates.physics_hz: must be a rate"),
+            std::string::npos);
   EXPECT_NE(error_of(std::string(kGood) + "noise { camera_miss_probability: 1.5 }\n")
                 .find("noise.camera_miss_probability: must be in [0, 1]"),
             std::string::npos);
