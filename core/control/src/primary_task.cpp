@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/LU>
+
 namespace coop::control {
 namespace {
 
@@ -163,9 +165,8 @@ bool hover_fast_path_applies(const Vector3dList& r_world_m, const Eigen::Matrix3
 }
 
 Status compute_primary_task_hover(const Vector3dList& r_world_m, const Eigen::Matrix3d& R_A,
-                                  const CameraExtrinsics& camera,
-                                  const Eigen::Vector2d& sigma_star, double gamma_star,
-                                  const Guards& guards, PrimaryTask& task) {
+                                  const CameraExtrinsics& camera, const Eigen::Vector2d& sigma_star,
+                                  double gamma_star, const Guards& guards, PrimaryTask& task) {
   const std::size_t n = r_world_m.size();
   start(n, task);
   if (!hover_fast_path_applies(r_world_m, R_A, camera)) {
@@ -255,11 +256,9 @@ Status compute_primary_task(const Vector3dList& r_world_m, const Eigen::Matrix3d
                             double gamma_star, const Guards& guards, bool allow_fast_path,
                             PrimaryTask& task) {
   if (allow_fast_path && hover_fast_path_applies(r_world_m, R_A, camera)) {
-    return compute_primary_task_hover(r_world_m, R_A, camera, sigma_star, gamma_star, guards,
-                                      task);
+    return compute_primary_task_hover(r_world_m, R_A, camera, sigma_star, gamma_star, guards, task);
   }
-  return compute_primary_task_general(r_world_m, R_A, camera, sigma_star, gamma_star, guards,
-                                      task);
+  return compute_primary_task_general(r_world_m, R_A, camera, sigma_star, gamma_star, guards, task);
 }
 
 Eigen::Vector3d apply_J_pG(const PrimaryTask& task, const Vector2dList& u) {

@@ -15,7 +15,7 @@ Eigen::Matrix3d default_R_BC();
 /// Fixed camera extrinsics (control.md 1.1). The camera frame is optical: x right, y down,
 /// z along the optical axis.
 struct CameraExtrinsics {
-  Eigen::Matrix3d R_BC = default_R_BC();               ///< camera axes -> body (FLU) axes
+  Eigen::Matrix3d R_BC = default_R_BC();             ///< camera axes -> body (FLU) axes
   Eigen::Vector3d t_BC_m = Eigen::Vector3d::Zero();  ///< camera centre in body coordinates, m
 
   /// True for exactly R_BC = diag(1, -1, -1) and t_BC = 0: the closed forms of section 4 apply.

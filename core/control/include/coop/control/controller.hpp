@@ -51,10 +51,12 @@ struct ControllerParams {
   std::size_t capacity = 64;                 ///< N for which the workspace is reserved
 };
 
-/// A parameter that failed validation: its name (e.g. "mission.k_p_1_s") and the rule.
+/// A parameter that failed validation: its name (e.g. "mission.k_p_1_s"), the rule it broke
+/// and the offending value (the first bad component of a vector).
 struct ParameterError {
   const char* parameter;
   const char* requirement;
+  double value;
 };
 
 /// Checks a mission against the guard table "bad gains/weights" (section 12); no allocation.
@@ -82,7 +84,7 @@ struct StepInput {
   std::vector<std::uint32_t> ugv_ids;  ///< N ids, copied to the output; empty = ids 0..N-1
   Vector3dList r_world_m;              ///< r_i = P_i - p_C, world axes, m (1.2)
   Vector2dList v_oa_m_s;               ///< v_oa,i broadcast by each UGV, world; empty = all zero
-  Eigen::Matrix3d R_A = Eigen::Matrix3d::Identity();           ///< UAV attitude, body -> world
+  Eigen::Matrix3d R_A = Eigen::Matrix3d::Identity();             ///< UAV attitude, body -> world
   Eigen::Vector3d omega_A_body_rad_s = Eigen::Vector3d::Zero();  ///< gyro rate, body axes
   std::optional<double> w_G_broadcast;  ///< Scheme 2a: use this w_G instead of computing it
   const Mission* mission = nullptr;     ///< per-cycle mission; nullptr = the config's
@@ -97,16 +99,16 @@ struct UgvOutput {
   Eigen::Vector2d v_m_s = Eigen::Vector2d::Zero();  ///< command v_Gi = v_Gi,p + v_Gs,i + v_nav
   Eigen::Vector2d v_primary_m_s = Eigen::Vector2d::Zero();    ///< v_Gi,p
   Eigen::Vector2d v_formation_m_s = Eigen::Vector2d::Zero();  ///< v_Gs,i
-  Eigen::Vector2d s = Eigen::Vector2d::Zero();  ///< image point s_i
-  double depth_m = 0.0;                         ///< Z_i
-  double formation_error_m2 = 0.0;              ///< e_s,i = R^2 - ||d_i||^2
+  Eigen::Vector2d s = Eigen::Vector2d::Zero();                ///< image point s_i
+  double depth_m = 0.0;                                       ///< Z_i
+  double formation_error_m2 = 0.0;                            ///< e_s,i = R^2 - ||d_i||^2
 };
 
 /// Diagnostics of one step (control.md section 9, step 10). All finite.
 struct StepDiagnostics {
   Eigen::Vector3d e_p = Eigen::Vector3d::Zero();  ///< primary error
   double e_p_norm = 0.0;
-  double e_s_norm_m2 = 0.0;                       ///< ||e_s||, 0 when the formation is off
+  double e_s_norm_m2 = 0.0;  ///< ||e_s||, 0 when the formation is off
   Eigen::Vector2d sigma = Eigen::Vector2d::Zero();
   double gamma = 0.0;
   Eigen::Vector3d w_A = Eigen::Vector3d::Zero();  ///< UAV weights used (0 in Scheme 1)
@@ -114,11 +116,11 @@ struct StepDiagnostics {
   double eta_m2 = 0.0;                            ///< formation conditioning (7.2)
   double lambda2_m2 = 0.0;                        ///< formation damping (7.5)
   double det_J_pA = 0.0;
-  double var_rho = 0.0;       ///< Var_rho(s) (section 5)
-  double cond_J_pA = 0.0;     ///< ||J_pA||_F ||J_pA^-1||_F (>= the 2-norm condition number)
-  double min_depth_m = 0.0;   ///< min_i Z_i
-  double max_abs_s = 0.0;     ///< largest |s| component (field of view)
-  double p1_residual = 0.0;   ///< max-abs of J_p v_applied + J_omega omega_A - K_p e_p (P1)
+  double var_rho = 0.0;      ///< Var_rho(s) (section 5)
+  double cond_J_pA = 0.0;    ///< ||J_pA||_F ||J_pA^-1||_F (>= the 2-norm condition number)
+  double min_depth_m = 0.0;  ///< min_i Z_i
+  double max_abs_s = 0.0;    ///< largest |s| component (field of view)
+  double p1_residual = 0.0;  ///< max-abs of J_p v_applied + J_omega omega_A - K_p e_p (P1)
   bool damping_active = false;
   bool hover_fast_path = false;
   bool formation_active = false;
@@ -134,8 +136,8 @@ struct StepOutput {
   const char* bad_parameter = "";  ///< kBadMission: the parameter's name
   int offending_ugv = -1;          ///< index of the UGV that caused the status, else -1
 
-  Eigen::Vector3d v_A_m_s = Eigen::Vector3d::Zero();  ///< v_A = sum of the four parts below
-  Eigen::Vector3d v_A_primary_m_s = Eigen::Vector3d::Zero();    ///< v_A,p
+  Eigen::Vector3d v_A_m_s = Eigen::Vector3d::Zero();          ///< v_A = sum of the four parts below
+  Eigen::Vector3d v_A_primary_m_s = Eigen::Vector3d::Zero();  ///< v_A,p
   Eigen::Vector3d v_A_formation_m_s = Eigen::Vector3d::Zero();  ///< v_A,s (compensates v_Gs)
   Eigen::Vector3d v_A_oa_m_s = Eigen::Vector3d::Zero();         ///< v_A,oa (compensates v_oa)
   Eigen::Vector3d v_A_nav_m_s = Eigen::Vector3d::Zero();        ///< E v_nav
@@ -157,7 +159,7 @@ struct ControlWorkspace {
   PrimaryTask primary;      ///< primary-task results of the last step
   FormationTask formation;  ///< formation results of the last step
   Vector2dList v_G_primary_m_s;
-  Vector2dList v_oa_m_s;    ///< v_oa used (zeros when the input had none)
+  Vector2dList v_oa_m_s;  ///< v_oa used (zeros when the input had none)
   Vector2dList v_G_applied_m_s;
 
  private:

@@ -14,7 +14,7 @@ namespace coop::control {
 
 /// Dense primary-task matrices, built from the stacked image-point rates (control.md 3.2).
 struct DensePrimary {
-  Eigen::MatrixXd J_p;                               ///< (J_pA J_pG), 3 x (3+2N)
+  Eigen::MatrixXd J_p;                                ///< (J_pA J_pG), 3 x (3+2N)
   Eigen::Matrix3d J_omega = Eigen::Matrix3d::Zero();  ///< 3x3, w.r.t. body omega_A
   Eigen::Vector3d e_p = Eigen::Vector3d::Zero();      ///< (sigma* - sigma; gamma* - gamma)
   Eigen::VectorXd s;                                  ///< stacked image points, 2N

@@ -15,23 +15,23 @@ namespace coop::control {
 
 /// Parameters of the formation solve (control.md 7.4, 7.5).
 struct FormationGains {
-  double radius_m = 0.5;      ///< desired distance R of every UGV to the centroid, m
-  double k_s_1_s = 1.0;       ///< K_s = k_s I, 1/s
-  double epsilon_m = 0.05;    ///< damping turns on when eta < epsilon^2 (default 0.1 R)
-  double lambda_max_m = 0.05; ///< lambda^2 = lambda_max^2 (1 - eta / epsilon^2) below it
+  double radius_m = 0.5;       ///< desired distance R of every UGV to the centroid, m
+  double k_s_1_s = 1.0;        ///< K_s = k_s I, 1/s
+  double epsilon_m = 0.05;     ///< damping turns on when eta < epsilon^2 (default 0.1 R)
+  double lambda_max_m = 0.05;  ///< lambda^2 = lambda_max^2 (1 - eta / epsilon^2) below it
 };
 
 /// Formation quantities of one cycle; per-UGV vectors have N entries in input order.
 struct FormationTask {
-  Vector2dList d_m;                ///< d_i = x_i - mu, m
-  std::vector<double> a_m2;        ///< a_i = ||d_i||^2, m^2
-  std::vector<double> e_s_m2;      ///< e_s,i = R^2 - a_i, m^2
-  Vector2dList v_Gs_m_s;           ///< v_Gs,i, m/s; sums to zero (P4)
-  double e_s_norm_m2 = 0.0;        ///< ||e_s||
-  double eta_m2 = 0.0;             ///< conditioning indicator eta of (7.2), <= sigma_min(J_phi)^2
-  double lambda2_m2 = 0.0;         ///< damping lambda^2 used
-  bool damping_active = false;     ///< lambda^2 > 0
-  bool solved = false;             ///< false: the capacitance was singular, v_Gs set to zero
+  Vector2dList d_m;             ///< d_i = x_i - mu, m
+  std::vector<double> a_m2;     ///< a_i = ||d_i||^2, m^2
+  std::vector<double> e_s_m2;   ///< e_s,i = R^2 - a_i, m^2
+  Vector2dList v_Gs_m_s;        ///< v_Gs,i, m/s; sums to zero (P4)
+  double e_s_norm_m2 = 0.0;     ///< ||e_s||
+  double eta_m2 = 0.0;          ///< conditioning indicator eta of (7.2), <= sigma_min(J_phi)^2
+  double lambda2_m2 = 0.0;      ///< damping lambda^2 used
+  bool damping_active = false;  ///< lambda^2 > 0
+  bool solved = false;          ///< false: the capacitance was singular, v_Gs set to zero
 
   /// Reserves the per-UGV vectors for `capacity` UGVs.
   void reserve(std::size_t capacity);

@@ -30,11 +30,11 @@ struct PrimaryTask {
   Eigen::Matrix3d J_pA = Eigen::Matrix3d::Zero();   ///< sum_i H_i, w.r.t. world v_A, 1/m (3.3)
   Eigen::Matrix3d J_pA_inv = Eigen::Matrix3d::Zero();  ///< its inverse (closed form at hover)
   Eigen::Matrix3d J_omega = Eigen::Matrix3d::Zero();   ///< sum_i K_i, w.r.t. body omega_A (3.3)
-  double det_J_pA = 0.0;  ///< 2 rho_bar^3 Var_rho(s) (section 5), > 0 when valid
-  double var_rho = 0.0;   ///< Var_rho(s), the rho-weighted image variance (section 5)
-  double min_depth_m = 0.0;   ///< min_i Z_i
-  double max_abs_s = 0.0;     ///< max_i max(|s_i,x|, |s_i,y|), a field-of-view indicator
-  int offending_index = -1;   ///< UGV that triggered kBehindCamera, else -1
+  double det_J_pA = 0.0;         ///< 2 rho_bar^3 Var_rho(s) (section 5), > 0 when valid
+  double var_rho = 0.0;          ///< Var_rho(s), the rho-weighted image variance (section 5)
+  double min_depth_m = 0.0;      ///< min_i Z_i
+  double max_abs_s = 0.0;        ///< max_i max(|s_i,x|, |s_i,y|), a field-of-view indicator
+  int offending_index = -1;      ///< UGV that triggered kBehindCamera, else -1
   bool hover_fast_path = false;  ///< computed by the section 4 closed forms
 
   /// Reserves the per-UGV vectors for `capacity` UGVs.
@@ -62,9 +62,8 @@ bool hover_fast_path_applies(const Vector3dList& r_world_m, const Eigen::Matrix3
 /// closed forms, including J_pA^-1. Returns kBadInput if hover_fast_path_applies() is false;
 /// otherwise the same statuses as the general form.
 Status compute_primary_task_hover(const Vector3dList& r_world_m, const Eigen::Matrix3d& R_A,
-                                  const CameraExtrinsics& camera,
-                                  const Eigen::Vector2d& sigma_star, double gamma_star,
-                                  const Guards& guards, PrimaryTask& task);
+                                  const CameraExtrinsics& camera, const Eigen::Vector2d& sigma_star,
+                                  double gamma_star, const Guards& guards, PrimaryTask& task);
 
 /// Hover closed form when it applies (and `allow_fast_path`), otherwise the general form.
 Status compute_primary_task(const Vector3dList& r_world_m, const Eigen::Matrix3d& R_A,

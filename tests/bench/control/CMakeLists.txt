@@ -1,0 +1,1 @@
+coop_add_benchmark(coop_control_bench SOURCES control_step_bench.cpp LIBS coop_control)
