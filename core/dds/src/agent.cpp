@@ -66,6 +66,9 @@ void AgentContext::run_loop(double rate_hz, const std::function<void()>& fn) {
 
 void AgentContext::set_state(AgentState state, const std::string& detail) {
   bool changed = false;
+  if (state == AGENT_RUNNING) {
+    ever_running_.store(true);
+  }
   {
     std::lock_guard<std::mutex> lock(status_mutex_);
     changed = state != state_ || detail != detail_;
@@ -215,11 +218,9 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
       ctx = std::make_unique<AgentContext>(name, role_, *participant, stop, common_);
       rc = body(*ctx);
     } catch (const std::exception& e) {
-      if (ctx == nullptr) {
-        std::fprintf(stderr, "%s: start-up failed: %s\n", program_.c_str(), e.what());
-      } else {
-        spdlog::error("failed: {}", e.what());
-      }
+      // One line on stderr, whether set-up or the run failed.
+      std::fprintf(stderr, "%s: %s: %s\n", program_.c_str(),
+                   ctx == nullptr || !ctx->ever_running() ? "start-up failed" : "failed", e.what());
       rc = 1;
     }
     if (ctx != nullptr) {

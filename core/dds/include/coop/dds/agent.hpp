@@ -63,6 +63,8 @@ class AgentContext {
   std::uint64_t stale() const { return stale_.load(); }
   /// Sim time stamped on status samples (agents on the sim clock update it).
   void set_sim_time(double t) { sim_time_s_.store(t); }
+  /// True once the agent reported AGENT_RUNNING (failures before that are start-up failures).
+  bool ever_running() const { return ever_running_.load(); }
   /// Publishes a status sample now (the periodic publisher then skips its next beat).
   void publish_status();
 
@@ -79,6 +81,7 @@ class AgentContext {
   std::mutex status_mutex_;
   AgentState state_ = AGENT_STARTING;
   std::string detail_;
+  std::atomic<bool> ever_running_{false};
   std::atomic<std::uint32_t> robot_id_{0};
   std::atomic<std::uint64_t> rejected_{0};
   std::atomic<std::uint64_t> stale_{0};

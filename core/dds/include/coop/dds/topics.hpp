@@ -35,6 +35,9 @@ struct TopicDef {
 };
 
 // X(id, topic name, type, idl file, qos profile, rate Hz, deadline s, keyed)
+// coop/sim/uav_velocity and coop/sim/ugv_velocity are the actuators of the ideal-kinematics
+// mode (the paper's MATLAB setting): the robot agents forward the velocity they would realize
+// (v_A; v_G,i + v_oa,i) to the simulator instead of rotor and wheel speeds.
 // Deadlines: commands must arrive at least every 50 ms (5 periods at 100 Hz); the controller
 // and the robot agents treat a command older than its valid_for_s as stale in any case.
 #define COOP_TOPICS(X)                                                                             \
@@ -56,6 +59,10 @@ struct TopicDef {
     100.0, 0.05, false)                                                                            \
   X(kUgvVelocityCmd, "coop/ugv/velocity_cmd", UgvVelocityCommand, "commands.idl", "command",       \
     100.0, 0.05, true)                                                                             \
+  X(kUavActuation, "coop/sim/uav_velocity", UavVelocityCommand, "commands.idl", "command",    \
+    100.0, 0.05, false)                                                                       \
+  X(kUgvActuation, "coop/sim/ugv_velocity", UgvVelocityCommand, "commands.idl", "command",    \
+    100.0, 0.05, true)                                                                        \
   X(kOdometry, "coop/ugv/odometry", Odometry, "estimation.idl", "stream", 100.0, 0.0, true)        \
   X(kEstimates, "coop/localizer/estimates", RelativeEstimates, "estimation.idl", "stream", 30.0,   \
     0.0, false)                                                                                    \

@@ -1,0 +1,259 @@
+#include "controller_core.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace coop::controller {
+namespace {
+
+bool finite(const Eigen::MatrixBase<Eigen::Vector3d>& v) { return v.allFinite(); }
+
+std::string ids_text(const std::vector<std::uint32_t>& ids) {
+  std::string s = "{";
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    s += (i == 0 ? "" : ",") + std::to_string(ids[i]);
+  }
+  return s + "}";
+}
+
+template <class Vector>
+void scale_to(Vector& v, double max_norm, bool& saturated) {
+  const double n = v.norm();
+  if (n > max_norm) {
+    v *= max_norm / n;
+    saturated = true;
+  }
+}
+
+}  // namespace
+
+ControllerCore::ControllerCore(ControllerCoreConfig config,
+                               std::unique_ptr<TaskController> controller,
+                               const control::Mission& mission)
+    : config_(std::move(config)), controller_(std::move(controller)), mission_(mission) {
+  const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!positive(config_.estimate_timeout_s)) {
+    throw std::invalid_argument("estimate_timeout_s must be > 0");
+  }
+  if (!positive(config_.gain_timeout_s)) throw std::invalid_argument("gain_timeout_s must be > 0");
+  if (!positive(config_.alive_timeout_s))
+    throw std::invalid_argument("alive_timeout_s must be > 0");
+  if (!positive(config_.command_valid_for_s)) {
+    throw std::invalid_argument("command_valid_for_s must be > 0");
+  }
+  if (!positive(config_.max_uav_speed_m_s))
+    throw std::invalid_argument("max_uav_speed_m_s must be > 0");
+  if (!positive(config_.max_ugv_speed_m_s))
+    throw std::invalid_argument("max_ugv_speed_m_s must be > 0");
+  if (config_.team_ids.empty()) {
+    throw std::invalid_argument("team_ids must name at least one UGV");
+  }
+  team_.insert(config_.team_ids.begin(), config_.team_ids.end());
+  if (team_.size() != config_.team_ids.size()) {
+    throw std::invalid_argument("team_ids contains a duplicate id");
+  }
+  if (const auto err = control::check_mission(mission_)) {
+    throw std::invalid_argument(std::string("mission.") + err->parameter + " " + err->requirement);
+  }
+  input_.reserve(config_.team_ids.size());
+  result_.ugv_commands.reserve(config_.team_ids.size());
+}
+
+bool ControllerCore::known(std::uint32_t id) {
+  if (team_.count(id) != 0) {
+    return true;
+  }
+  unknown_ids_.insert(id);
+  return false;
+}
+
+bool ControllerCore::on_estimate(const EstimateInput& e) {
+  const double qn = e.attitude.coeffs().norm();
+  if (!std::isfinite(e.sim_time_s) || !e.attitude.coeffs().allFinite() ||
+      std::abs(qn - 1.0) > 1e-3 || !finite(e.omega_body_rad_s) ||
+      e.omega_body_rad_s.cwiseAbs().maxCoeff() > 50.0) {
+    ++rejected_;
+    return false;
+  }
+  EstimateInput clean = e;
+  clean.ugvs.clear();
+  bool all_ok = true;
+  for (const auto& u : e.ugvs) {
+    if (!known(u.id)) {
+      all_ok = false;
+      continue;
+    }
+    if (!u.position_c_m.allFinite() || u.position_c_m.norm() > 1e3) {
+      ++rejected_;
+      all_ok = false;
+      continue;
+    }
+    clean.ugvs.push_back(u);
+  }
+  estimate_ = std::move(clean);
+  estimate_fresh_ = true;
+  return all_ok;
+}
+
+bool ControllerCore::on_oa(const OaInput& oa) {
+  if (!known(oa.id)) {
+    return false;
+  }
+  if (!std::isfinite(oa.sim_time_s) || !oa.v_oa_m_s.allFinite() || oa.v_oa_m_s.norm() > 10.0) {
+    ++rejected_;
+    return false;
+  }
+  oa_[oa.id] = oa;
+  return true;
+}
+
+bool ControllerCore::on_gain(const GainInput& g) {
+  if (!std::isfinite(g.sim_time_s) || !std::isfinite(g.w_g) || g.w_g < 1.0 || g.w_g > 1e9) {
+    ++rejected_;
+    return false;
+  }
+  gain_ = g;
+  return true;
+}
+
+bool ControllerCore::set_mission(const control::Mission& mission, std::string* why) {
+  if (const auto err = control::check_mission(mission)) {
+    ++rejected_;
+    if (why != nullptr) {
+      *why = std::string(err->parameter) + " " + err->requirement;
+    }
+    return false;
+  }
+  mission_ = mission;
+  return true;
+}
+
+void ControllerCore::safe(CycleResult& r, std::uint32_t flags) {
+  r.v_A_m_s.setZero();
+  for (auto& [id, v] : r.ugv_commands) {
+    v.setZero();
+  }
+  r.flags |= flags | kFlagSafeCommand;
+}
+
+const CycleResult* ControllerCore::cycle(double now_s) {
+  if (!estimate_) {
+    return nullptr;
+  }
+  const bool stale = now_s - estimate_->sim_time_s > config_.estimate_timeout_s;
+  if (!estimate_fresh_ && !(stale && !stale_reported_)) {
+    return nullptr;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  CycleResult& r = result_;
+  r.events.clear();
+  r.flags = 0;
+  r.sim_time_s = stale ? now_s : estimate_->sim_time_s;
+  r.attitude = estimate_->attitude;
+  r.omega_body_rad_s = estimate_->omega_body_rad_s;
+  r.ugv_commands.clear();
+  for (std::uint32_t id : config_.team_ids) {
+    r.ugv_commands.emplace_back(id, Eigen::Vector2d::Zero());
+  }
+  estimate_fresh_ = false;
+  if (stale) {
+    stale_reported_ = true;
+    r.events.push_back("estimate stale (" + std::to_string(now_s - estimate_->sim_time_s) +
+                       " s old): every robot commanded to a safe hold");
+    r.active.clear();
+    r.output = nullptr;
+    safe(r, kFlagStaleEstimate);
+    return &r;
+  }
+  if (stale_reported_) {
+    r.events.push_back("estimates are back: resuming the task");
+    stale_reported_ = false;
+  }
+
+  // Active set: localized in this estimate and alive (its v_oa keeps arriving).
+  const Eigen::Matrix3d R_A = estimate_->attitude.normalized().toRotationMatrix();
+  const Eigen::Matrix3d R_WC = R_A * config_.control.camera.R_BC;
+  input_.ugv_ids.clear();
+  input_.r_world_m.clear();
+  input_.v_oa_m_s.clear();
+  r.v_oa_wall_ns.clear();
+  for (const auto& u : estimate_->ugvs) {
+    if (!u.localized) {
+      continue;
+    }
+    const auto oa = oa_.find(u.id);
+    const bool alive = oa != oa_.end() && now_s - oa->second.sim_time_s <= config_.alive_timeout_s;
+    if (!alive) {
+      continue;
+    }
+    input_.ugv_ids.push_back(u.id);
+    input_.r_world_m.push_back(R_WC * u.position_c_m);
+    input_.v_oa_m_s.push_back(oa->second.v_oa_m_s);
+    r.v_oa_wall_ns.push_back(oa->second.wall_time_ns);
+  }
+  if (input_.ugv_ids != last_active_) {
+    r.events.push_back("active set " + ids_text(last_active_) + " -> " + ids_text(input_.ugv_ids) +
+                       " (N = " + std::to_string(input_.ugv_ids.size()) + ")");
+    last_active_ = input_.ugv_ids;
+  }
+  r.active = input_.ugv_ids;
+  r.r_world_m.assign(input_.r_world_m.begin(), input_.r_world_m.end());
+  r.v_oa_m_s.assign(input_.v_oa_m_s.begin(), input_.v_oa_m_s.end());
+  input_.R_A = R_A;
+  input_.omega_A_body_rad_s = estimate_->omega_body_rad_s;
+
+  // Weighting gain: Scheme 2a uses the broadcast; without a fresh one, the conservative choice
+  // is to let the UAV take the primary task (Scheme 1).
+  control::Mission mission = mission_;
+  input_.w_G_broadcast.reset();
+  r.w_G_broadcast.reset();
+  r.w_G_wall_ns = 0;
+  if (mission.scheme == control::Scheme::kScheme2Adaptive) {
+    const bool fresh = gain_ && now_s - gain_->sim_time_s <= config_.gain_timeout_s;
+    if (fresh) {
+      input_.w_G_broadcast = gain_->w_g;
+      r.w_G_broadcast = gain_->w_g;
+      r.w_G_wall_ns = gain_->wall_time_ns;
+      if (gain_fallback_reported_) {
+        r.events.push_back("weighting gain is back: Scheme 2 with adaptive W again");
+        gain_fallback_reported_ = false;
+      }
+    } else {
+      mission.scheme = control::Scheme::kScheme1;
+      r.flags |= kFlagStaleGain;
+      if (!gain_fallback_reported_) {
+        r.events.push_back(
+            "weighting gain stale or missing: falling back to Scheme 1 (the UAV "
+            "takes the primary task)");
+        gain_fallback_reported_ = true;
+      }
+    }
+  }
+  r.scheme_used = mission.scheme;
+
+  const control::StepOutput& out = controller_->update(input_, mission);
+  r.output = &out;
+  if (out.status != control::Status::kOk) {
+    safe(r, 0);
+  } else {
+    r.v_A_m_s = out.v_A_m_s;
+    bool saturated = false;
+    scale_to(r.v_A_m_s, config_.max_uav_speed_m_s, saturated);
+    for (const auto& u : out.ugvs) {
+      for (auto& [id, v] : r.ugv_commands) {
+        if (id == u.id) {
+          v = u.v_m_s;
+          scale_to(v, config_.max_ugv_speed_m_s, saturated);
+        }
+      }
+    }
+    if (saturated) r.flags |= kFlagSaturated;
+    if (out.diagnostics.damping_active) r.flags |= kFlagDamping;
+  }
+  r.cycle_time_us =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  return &r;
+}
+
+}  // namespace coop::controller

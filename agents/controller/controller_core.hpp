@@ -1,0 +1,136 @@
+/// @file
+/// ControllerCore: everything the controller agent does between its topics and the control
+/// library, without DDS: input validation and staleness, the active set (alive and localized
+/// UGVs), the weighting-gain fallback, and one control cycle per new estimate.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "coop/control/controller.hpp"
+#include "task_controller.hpp"
+
+namespace coop::controller {
+
+/// The localizer's estimate of one camera frame (coop::RelativeEstimates).
+struct EstimateInput {
+  double sim_time_s = 0.0;
+  Eigen::Quaterniond attitude = Eigen::Quaterniond::Identity();  ///< R_A, body -> world
+  Eigen::Vector3d omega_body_rad_s = Eigen::Vector3d::Zero();
+  struct Ugv {
+    std::uint32_t id = 0;
+    Eigen::Vector3d position_c_m = Eigen::Vector3d::Zero();  ///< feature point, camera frame
+    bool localized = false;  ///< track TRACKING or COASTING (TENTATIVE and LOST are not)
+  };
+  std::vector<Ugv> ugvs;
+};
+
+/// One UGV's obstacle-avoidance term (coop::ObstacleAvoidance).
+struct OaInput {
+  std::uint32_t id = 0;
+  double sim_time_s = 0.0;
+  std::int64_t wall_time_ns = 0;
+  Eigen::Vector2d v_oa_m_s = Eigen::Vector2d::Zero();
+};
+
+/// The broadcast weighting gain (coop::WeightingGain).
+struct GainInput {
+  double sim_time_s = 0.0;
+  std::int64_t wall_time_ns = 0;
+  double w_g = 1.0;
+};
+
+struct ControllerCoreConfig {
+  std::vector<std::uint32_t> team_ids;  ///< robot ids of the team; others are ignored
+  double estimate_timeout_s = 0.2;      ///< older estimate: safe command, flag stale estimate
+  double gain_timeout_s = 0.25;         ///< older w_G (Scheme 2a): fall back to Scheme 1
+  double alive_timeout_s = 0.5;         ///< a UGV whose v_oa stopped this long ago is dead
+  double command_valid_for_s = 0.2;     ///< validity stamped on every command
+  double max_uav_speed_m_s = 1.0;       ///< commands are scaled down to this (flag saturated)
+  double max_ugv_speed_m_s = 0.4;
+  control::ControllerParams control;  ///< camera extrinsics, guards, damping, capacity
+};
+
+/// What one cycle produced.
+struct CycleResult {
+  double sim_time_s = 0.0;  ///< the estimate's sim time (commands are stamped with it)
+  Eigen::Vector3d v_A_m_s = Eigen::Vector3d::Zero();
+  std::vector<std::pair<std::uint32_t, Eigen::Vector2d>> ugv_commands;  ///< every team UGV
+  std::vector<std::uint32_t> active;  ///< the active set, in the order used
+  std::vector<Eigen::Vector3d> r_world_m;
+  std::vector<Eigen::Vector2d> v_oa_m_s;
+  std::vector<std::int64_t> v_oa_wall_ns;
+  control::Scheme scheme_used = control::Scheme::kScheme2;
+  std::optional<double> w_G_broadcast;
+  std::int64_t w_G_wall_ns = 0;
+  std::uint32_t flags = 0;  ///< kTaskFlag* bits of idl/task.idl
+  const control::StepOutput* output = nullptr;
+  Eigen::Quaterniond attitude = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d omega_body_rad_s = Eigen::Vector3d::Zero();
+  std::vector<std::string> events;  ///< active-set changes, fallbacks (log each once)
+  double cycle_time_us = 0.0;
+};
+
+/// Flag bits (same values as idl/task.idl).
+inline constexpr std::uint32_t kFlagSafeCommand = 1;
+inline constexpr std::uint32_t kFlagDamping = 2;
+inline constexpr std::uint32_t kFlagSaturated = 4;
+inline constexpr std::uint32_t kFlagStaleGain = 8;
+inline constexpr std::uint32_t kFlagStaleEstimate = 16;
+
+class ControllerCore {
+ public:
+  /// Throws std::invalid_argument for a bad configuration or mission (naming the parameter).
+  ControllerCore(ControllerCoreConfig config, std::unique_ptr<TaskController> controller,
+                 const control::Mission& mission);
+
+  /// Each input returns false when rejected (non-finite, absurd, unknown id); rejections are
+  /// counted and never applied.
+  bool on_estimate(const EstimateInput& estimate);
+  bool on_oa(const OaInput& oa);
+  bool on_gain(const GainInput& gain);
+  /// Replaces the mission if it is valid; otherwise keeps the current one and says why.
+  bool set_mission(const control::Mission& mission, std::string* why);
+
+  /// Runs one cycle if a new estimate arrived since the last one, or if the last estimate went
+  /// stale (then a safe command). `now_s` is the current sim time. Returns nullptr otherwise.
+  const CycleResult* cycle(double now_s);
+
+  const control::Mission& mission() const { return mission_; }
+  const char* kind() const { return controller_->kind(); }
+  std::uint64_t rejected() const { return rejected_; }
+  /// Robot ids seen but not in the team (each reported once by the caller).
+  const std::set<std::uint32_t>& unknown_ids() const { return unknown_ids_; }
+
+ private:
+  bool known(std::uint32_t id);
+  void safe(CycleResult& r, std::uint32_t flags);
+
+  ControllerCoreConfig config_;
+  std::unique_ptr<TaskController> controller_;
+  control::Mission mission_;
+  std::optional<EstimateInput> estimate_;
+  bool estimate_fresh_ = false;
+  bool stale_reported_ = false;
+  std::map<std::uint32_t, OaInput> oa_;
+  std::optional<GainInput> gain_;
+  std::vector<std::uint32_t> last_active_;
+  bool gain_fallback_reported_ = false;
+  std::uint64_t rejected_ = 0;
+  std::set<std::uint32_t> unknown_ids_;
+  std::set<std::uint32_t> team_;
+  control::StepInput input_;
+  control::StepOutput safe_output_;
+  CycleResult result_;
+};
+
+}  // namespace coop::controller

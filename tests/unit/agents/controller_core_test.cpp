@@ -1,0 +1,178 @@
+#include "controller_core.hpp"
+
+#include <gtest/gtest.h>
+
+namespace coop::controller {
+namespace {
+
+// Four UGVs around the UAV at 1.5 m, level hover: camera frame = diag(1,-1,-1) of the world
+// offsets (control.md 1.1).
+EstimateInput square_estimate(double t) {
+  EstimateInput e;
+  e.sim_time_s = t;
+  const double pts[4][2] = {{0.5, 0.1}, {-0.2, 0.5}, {-0.5, -0.2}, {0.1, -0.6}};
+  for (std::uint32_t i = 0; i < 4; ++i) {
+    EstimateInput::Ugv u;
+    u.id = i + 1;
+    u.position_c_m = {pts[i][0], -pts[i][1], 1.5};
+    u.localized = true;
+    e.ugvs.push_back(u);
+  }
+  return e;
+}
+
+control::Mission mission(control::Scheme scheme) {
+  control::Mission m;
+  m.scheme = scheme;
+  m.k_oa_s_m = 200.0;
+  return m;
+}
+
+ControllerCore make(control::Scheme scheme, const std::string& kind = "multitask") {
+  ControllerCoreConfig c;
+  c.team_ids = {1, 2, 3, 4};
+  return ControllerCore(c, make_task_controller(kind, c.control), mission(scheme));
+}
+
+void feed_oa(ControllerCore& core, double t, const std::vector<std::uint32_t>& ids) {
+  for (std::uint32_t id : ids) {
+    ASSERT_TRUE(core.on_oa({id, t, 0, Eigen::Vector2d::Zero()}));
+  }
+}
+
+TEST(ControllerCore, NoCycleWithoutEstimate) {
+  ControllerCore core = make(control::Scheme::kScheme2);
+  EXPECT_EQ(core.cycle(0.0), nullptr);
+}
+
+TEST(ControllerCore, OneCyclePerNewEstimate) {
+  ControllerCore core = make(control::Scheme::kScheme2);
+  feed_oa(core, 1.0, {1, 2, 3, 4});
+  ASSERT_TRUE(core.on_estimate(square_estimate(1.0)));
+  const CycleResult* r = core.cycle(1.0);
+  ASSERT_NE(r, nullptr);
+  EXPECT_EQ(r->active.size(), 4u);
+  EXPECT_EQ(r->flags & kFlagSafeCommand, 0u);
+  EXPECT_GT(r->v_A_m_s.norm(), 0.0);
+  EXPECT_EQ(core.cycle(1.01), nullptr) << "no new estimate, no new cycle";
+}
+
+TEST(ControllerCore, DeadUgvLeavesTheActiveSetAndTheTaskContinuesWithNMinusOne) {
+  ControllerCore core = make(control::Scheme::kScheme2);
+  feed_oa(core, 1.0, {1, 2, 3, 4});
+  core.on_estimate(square_estimate(1.0));
+  ASSERT_EQ(core.cycle(1.0)->active.size(), 4u);
+  feed_oa(core, 2.0, {1, 2, 3});  // UGV 4's v_oa stops arriving
+  core.on_estimate(square_estimate(2.0));
+  const CycleResult* r = core.cycle(2.0);
+  ASSERT_NE(r, nullptr);
+  EXPECT_EQ(r->active, (std::vector<std::uint32_t>{1, 2, 3}));
+  EXPECT_EQ(r->flags & kFlagSafeCommand, 0u);
+  ASSERT_FALSE(r->events.empty());
+  EXPECT_NE(r->events[0].find("-> {1,2,3} (N = 3)"), std::string::npos) << r->events[0];
+  // The dead UGV is still commanded, to stand still.
+  for (const auto& [id, v] : r->ugv_commands) {
+    if (id == 4) {
+      EXPECT_EQ(v.norm(), 0.0);
+    }
+  }
+}
+
+TEST(ControllerCore, StaleEstimateGivesASafeHoldOnce) {
+  ControllerCore core = make(control::Scheme::kScheme2);
+  feed_oa(core, 1.0, {1, 2, 3, 4});
+  core.on_estimate(square_estimate(1.0));
+  core.cycle(1.0);
+  const CycleResult* r = core.cycle(1.5);
+  ASSERT_NE(r, nullptr);
+  EXPECT_NE(r->flags & kFlagStaleEstimate, 0u);
+  EXPECT_NE(r->flags & kFlagSafeCommand, 0u);
+  EXPECT_EQ(r->v_A_m_s.norm(), 0.0);
+  EXPECT_EQ(core.cycle(1.6), nullptr) << "the safe hold is issued once, then commands expire";
+}
+
+TEST(ControllerCore, StaleGainFallsBackToSchemeOne) {
+  ControllerCore core = make(control::Scheme::kScheme2Adaptive);
+  feed_oa(core, 1.0, {1, 2, 3, 4});
+  core.on_estimate(square_estimate(1.0));
+  const CycleResult* r = core.cycle(1.0);  // no gain ever received
+  ASSERT_NE(r, nullptr);
+  EXPECT_EQ(r->scheme_used, control::Scheme::kScheme1);
+  EXPECT_NE(r->flags & kFlagStaleGain, 0u);
+  ASSERT_NE(r->output, nullptr);
+  for (const auto& u : r->output->ugvs) {
+    EXPECT_LT(u.v_primary_m_s.norm(), 1e-12) << "Scheme 1: the UAV alone does the primary task";
+  }
+  ASSERT_TRUE(core.on_gain({1.05, 0, 3.0}));
+  feed_oa(core, 1.05, {1, 2, 3, 4});
+  core.on_estimate(square_estimate(1.05));
+  r = core.cycle(1.05);
+  EXPECT_EQ(r->scheme_used, control::Scheme::kScheme2Adaptive);
+  EXPECT_EQ(r->flags & kFlagStaleGain, 0u);
+  ASSERT_TRUE(r->w_G_broadcast.has_value());
+  EXPECT_DOUBLE_EQ(*r->w_G_broadcast, 3.0);
+}
+
+TEST(ControllerCore, SchemeSwitchMovesEffortBetweenUavAndUgvs) {
+  ControllerCore core = make(control::Scheme::kScheme1);
+  feed_oa(core, 1.0, {1, 2, 3, 4});
+  core.on_estimate(square_estimate(1.0));
+  const double uav1 = core.cycle(1.0)->v_A_m_s.norm();
+  ASSERT_TRUE(core.set_mission(mission(control::Scheme::kScheme2), nullptr));
+  core.on_estimate(square_estimate(1.01));
+  const CycleResult* r = core.cycle(1.01);
+  double ugv_effort = 0.0;
+  for (const auto& [id, v] : r->ugv_commands) {
+    ugv_effort += v.norm();
+  }
+  EXPECT_LT(r->v_A_m_s.norm(), uav1);
+  EXPECT_GT(ugv_effort, 0.0);
+}
+
+TEST(ControllerCore, BadInputsRejectedCountedNeverApplied) {
+  ControllerCore core = make(control::Scheme::kScheme2);
+  EstimateInput bad = square_estimate(1.0);
+  bad.attitude.coeffs() << 0.0, 0.0, 0.0, 2.0;  // not a unit quaternion
+  EXPECT_FALSE(core.on_estimate(bad));
+  EXPECT_EQ(core.cycle(1.0), nullptr);
+  EXPECT_FALSE(core.on_oa({1, 1.0, 0, {std::nan(""), 0.0}}));
+  EXPECT_FALSE(core.on_gain({1.0, 0, 0.5}));  // w_G < 1 is impossible
+  EXPECT_EQ(core.rejected(), 3u);
+  control::Mission m = mission(control::Scheme::kScheme2);
+  m.gamma_star = -1.0;
+  std::string why;
+  EXPECT_FALSE(core.set_mission(m, &why));
+  EXPECT_NE(why.find("gamma_star"), std::string::npos) << why;
+  EXPECT_GT(core.mission().gamma_star, 0.0);
+}
+
+TEST(ControllerCore, UnknownRobotIdIgnoredAndRemembered) {
+  ControllerCore core = make(control::Scheme::kScheme2);
+  EXPECT_FALSE(core.on_oa({99, 1.0, 0, Eigen::Vector2d::Zero()}));
+  EXPECT_EQ(core.unknown_ids().count(99), 1u);
+  EXPECT_EQ(core.rejected(), 0u);
+}
+
+TEST(ControllerCore, UavHoldKeepsUgvsStill) {
+  ControllerCore core = make(control::Scheme::kScheme2, "uav_hold");
+  feed_oa(core, 1.0, {1, 2, 3, 4});
+  core.on_estimate(square_estimate(1.0));
+  const CycleResult* r = core.cycle(1.0);
+  ASSERT_NE(r, nullptr);
+  EXPECT_GT(r->v_A_m_s.norm(), 0.0);
+  for (const auto& [id, v] : r->ugv_commands) {
+    EXPECT_LT(v.norm(), 1e-12);
+  }
+}
+
+TEST(ControllerCore, UnknownKindNamesTheKnownOnes) {
+  try {
+    make_task_controller("nope", {});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("multitask, uav_hold"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace coop::controller
