@@ -32,3 +32,10 @@ add_test(NAME network_no_leak
                  ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(network_no_leak PROPERTIES LABELS "process;netns" SKIP_RETURN_CODE 77
                      TIMEOUT 120)
+
+# The simulator process.
+add_executable(truth_dump truth_dump.cpp)
+target_link_libraries(truth_dump PRIVATE coop_dds)
+coop_project_target(truth_dump)
+coop_add_dds_test(sim_process_test process SOURCES sim_process_test.cpp
+                  DEPENDS coop_sim truth_dump)

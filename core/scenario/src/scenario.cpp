@@ -101,6 +101,8 @@ void validate(const Scenario& s, const Locator& at) {
     check(finite(u.position_m().x()) && finite(u.position_m().y()) && finite(u.heading_rad()),
           {{"ugvs", i}, {"position_m", -1}}, "must be finite");
   }
+  check(s.obstacles_size() <= kMaxObstacles, {{"obstacles", kMaxObstacles}},
+        "at most " + std::to_string(kMaxObstacles) + " obstacles (the DDS types' bound)");
   for (int i = 0; i < s.obstacles_size(); ++i) {
     const Obstacle& o = s.obstacles(i);
     check(finite(o.center_m().x()) && finite(o.center_m().y()),

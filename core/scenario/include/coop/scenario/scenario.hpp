@@ -25,5 +25,7 @@ Scenario parse_scenario(const std::string& text, const std::string& origin);
 
 /// Largest team the DDS types carry (idl/common.idl kMaxUgvs).
 inline constexpr int kMaxUgvs = 64;
+/// Largest obstacle list the ground-truth type carries (idl/sim.idl).
+inline constexpr int kMaxObstacles = 32;
 
 }  // namespace coop::scenario

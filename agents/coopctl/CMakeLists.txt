@@ -1,0 +1,9 @@
+# coopctl: launch, supervise, inspect. The plan and the supervisor are DDS-free libraries.
+add_library(coop_coopctl_core STATIC team_plan.cpp supervisor.cpp)
+target_include_directories(coop_coopctl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(coop_coopctl_core PUBLIC coop_scenario)
+coop_project_target(coop_coopctl_core)
+
+add_executable(coopctl main.cpp)
+target_link_libraries(coopctl PRIVATE coop_coopctl_core coop_dds coop_runtime)
+coop_project_target(coopctl)

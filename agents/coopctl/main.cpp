@@ -1,0 +1,297 @@
+// coopctl: launch, supervise and inspect a coop team.
+//   coopctl launch SCENARIO [--time-mode realtime|lockstep] [--duration S] [--out DIR] ...
+//   coopctl plan SCENARIO        print the process layout without starting anything
+//   coopctl topic list           the topic table
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "coop/dds/participant.hpp"
+#include "coop/dds/reader.hpp"
+#include "coop/dds/topics.hpp"
+#include "coop/runtime/logging.hpp"
+#include "coop/runtime/options.hpp"
+#include "coop/runtime/stop.hpp"
+#include "coop/scenario/scenario.hpp"
+#include "supervisor.hpp"
+#include "team_plan.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using coop::coopctl::LaunchOptions;
+using coop::coopctl::ProcessSpec;
+
+int usage(int code) {
+  std::fputs(
+      "usage: coopctl COMMAND ...\n"
+      "  launch SCENARIO [options]   start and supervise the team; Ctrl-C stops it\n"
+      "  plan SCENARIO [options]     print the process layout only\n"
+      "  topic list                  every topic: name, type, QoS profile, rate\n"
+      "launch/plan options: --time-mode realtime|lockstep, --duration S, --out DIR,\n"
+      "  --domain N, --profile NAME, --log-level L, --bin-dir DIR\n",
+      code == 0 ? stdout : stderr);
+  return code;
+}
+
+std::string default_bin_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  // <build>/agents/coopctl/coopctl
+  return ec ? std::string(".") : exe.parent_path().parent_path().parent_path().string();
+}
+
+std::string timestamp() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof(buf), "%Y%m%d-%H%M%S", std::localtime(&t));
+  return buf;
+}
+
+int topic_list() {
+  std::printf("%-28s %-28s %-9s %8s %9s %s\n", "topic", "type", "qos", "rate_hz", "deadline",
+              "key");
+  for (const auto& t : coop::dds::all_topics()) {
+    std::printf("%-28s %-28s %-9s %8.1f %9.3f %s\n", std::string(t.name).c_str(),
+                std::string(t.type_name).c_str(), std::string(t.qos).c_str(), t.rate_hz,
+                t.deadline_s, t.keyed ? "robot/agent" : "-");
+  }
+  return 0;
+}
+
+void print_plan(const std::vector<ProcessSpec>& plan) {
+  std::printf("process layout (%zu processes):\n", plan.size());
+  for (const auto& p : plan) {
+    std::string cmd;
+    for (const auto& a : p.argv) {
+      cmd += (cmd.empty() ? "" : " ") + a;
+    }
+    std::printf("  %-12s %-10s restart=%-3s %s\n", p.name.c_str(), p.role.c_str(),
+                p.restart ? "yes" : "no", cmd.c_str());
+  }
+  std::fflush(stdout);
+}
+
+/// What the live status line shows, fed by DDS callbacks.
+struct LiveStatus {
+  std::mutex mutex;
+  double sim_time_s = 0.0;
+  double rtf = 0.0;
+  double e_p = NAN;
+  double e_s = NAN;
+  std::size_t active = 0;
+  std::string controller;
+  std::uint32_t flags = 0;
+  std::map<std::string, std::pair<std::string, std::int64_t>> agents;  // name -> state, wall ns
+};
+
+int launch(const std::string& scenario_path, LaunchOptions o, const std::string& out_arg,
+           bool dry_run) {
+  coop::runtime::setup_logging("coopctl", spdlog::level::info);
+  coop::scenario::Scenario s;
+  try {
+    s = coop::scenario::load_scenario_file(scenario_path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "coopctl: %s\n", e.what());
+    return 1;
+  }
+  o.scenario_path = fs::absolute(scenario_path).string();
+  std::vector<ProcessSpec> plan;
+  try {
+    plan = coop::coopctl::plan_team(s, o);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "coopctl: %s: %s\n", scenario_path.c_str(), e.what());
+    return 1;
+  }
+  const std::string mode = coop::coopctl::effective_time_mode(s, o);
+  std::printf("scenario '%s': %d UGV(s), %d obstacle(s), %s time, %s kinematics, domain %d\n",
+              s.name().c_str(), s.ugvs_size(), s.obstacles_size(), mode.c_str(),
+              s.ideal_kinematics() ? "ideal" : "full", o.domain);
+  print_plan(plan);
+  if (dry_run) {
+    return 0;
+  }
+  const fs::path run_dir =
+      out_arg.empty() ? fs::path("runs") / (s.name() + "-" + timestamp()) : fs::path(out_arg);
+  std::error_code ec;
+  fs::create_directories(run_dir / "logs", ec);
+  if (ec) {
+    std::fprintf(stderr, "coopctl: cannot create %s: %s\n", run_dir.c_str(), ec.message().c_str());
+    return 1;
+  }
+  {
+    std::ofstream layout(run_dir / "layout.txt");
+    for (const auto& p : plan) {
+      for (const auto& a : p.argv) layout << a << ' ';
+      layout << '\n';
+    }
+  }
+
+  coop::runtime::StopFlag stop;
+  coop::runtime::SignalStopper stopper(stop);
+  coop::dds::route_fastdds_log_to_spdlog();
+  LiveStatus live;
+  std::unique_ptr<coop::dds::Participant> participant;
+  try {
+    participant = std::make_unique<coop::dds::Participant>(coop::dds::ParticipantOptions{
+        o.domain, o.profile.empty() ? s.qos_profile() : o.profile, "", "coopctl"});
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "coopctl: start-up failed: %s\n", e.what());
+    return 1;
+  }
+  // coopctl only watches: in lockstep its readers use the reliable variants too.
+  if (mode == "lockstep") participant->set_endpoint_profile_suffix("_lockstep");
+  coop::dds::Reader<coop::SimClock> clock(
+      *participant, coop::dds::topics::kSimClock,
+      [&](const coop::SimClock& c, const eprosima::fastdds::dds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(live.mutex);
+        live.sim_time_s = c.header().sim_time_s();
+        live.rtf = c.real_time_factor();
+      });
+  coop::dds::Reader<coop::TaskStatus> task(
+      *participant, coop::dds::topics::kTaskStatus,
+      [&](const coop::TaskStatus& t, const eprosima::fastdds::dds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(live.mutex);
+        live.e_p =
+            std::sqrt(t.e_p()[0] * t.e_p()[0] + t.e_p()[1] * t.e_p()[1] + t.e_p()[2] * t.e_p()[2]);
+        live.e_s = t.e_s_norm_m2();
+        live.active = t.ugvs().size();
+        live.controller = t.controller().to_string();
+        live.flags = t.flags();
+      });
+  coop::dds::Reader<coop::AgentStatus> agents(
+      *participant, coop::dds::topics::kAgentStatus,
+      [&](const coop::AgentStatus& a, const eprosima::fastdds::dds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(live.mutex);
+        live.agents[a.agent().to_string()] = {std::to_string(static_cast<int>(a.state())),
+                                              a.header().wall_time_ns()};
+      });
+
+  coop::coopctl::Supervisor sup((run_dir / "logs").string());
+  int rc = 0;
+  try {
+    for (const auto& p : plan) {
+      sup.start(p);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "coopctl: %s\n", e.what());
+    sup.stop_all(std::chrono::milliseconds(2000));
+    return 1;
+  }
+  spdlog::info("team started; logs in {}", (run_dir / "logs").string());
+  const auto started = std::chrono::steady_clock::now();
+  auto last_line = started;
+  bool startup_checked = false;
+  std::string reason;
+  while (!stop.requested()) {
+    stop.wait_until(std::chrono::steady_clock::now() + std::chrono::milliseconds(100));
+    for (const auto& e : sup.poll()) {
+      const std::string why = sup.last_log_line(e.name);
+      if (e.name == "sim" && e.code == 0) {
+        spdlog::info("simulator finished the scenario: stopping the team");
+        stop.request();
+      } else if (!startup_checked && e.code != 0) {
+        reason = e.name + " failed to start (exit " + std::to_string(e.code) + "): " + why;
+        rc = 1;
+        stop.request();
+      } else if (e.restarted) {
+        spdlog::warn("{} exited with {} ({}); restarted (restart {})", e.name, e.code, why,
+                     sup.restarts(e.name));
+      } else {
+        spdlog::warn("{} exited with {}: {}", e.name, e.code, why);
+        if (e.name == "sim") {
+          reason = "the simulator failed";
+          rc = 1;
+          stop.request();
+        }
+      }
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (!startup_checked && now - started > std::chrono::seconds(2)) {
+      startup_checked = true;
+    }
+    if (now - last_line >= std::chrono::seconds(1)) {
+      last_line = now;
+      std::lock_guard<std::mutex> lock(live.mutex);
+      std::printf(
+          "[coopctl] t %7.2f s  rtf %5.2f  |e_p| %9.2e  |e_s| %9.2e  active %zu/%d  "
+          "processes %zu/%zu  %s%s\n",
+          live.sim_time_s, live.rtf, live.e_p, live.e_s, live.active, s.ugvs_size(),
+          sup.running_count(), plan.size(), live.controller.c_str(),
+          (live.flags & 1U) != 0 ? " SAFE" : "");
+      std::fflush(stdout);
+    }
+  }
+  const auto codes = sup.stop_all(std::chrono::milliseconds(3000));
+  for (const auto& [name, code] : codes) {
+    if (code != 0 && code != 128 + SIGTERM) {
+      spdlog::warn("{} stopped with exit code {}", name, code);
+    }
+  }
+  if (std::system("fastdds shm clean >/dev/null 2>&1") != 0) {
+    spdlog::debug("fastdds shm clean unavailable");
+  }
+  if (rc != 0) {
+    std::fprintf(stderr, "coopctl: %s\n", reason.c_str());
+  }
+  std::printf("run folder: %s\n", fs::absolute(run_dir).c_str());
+  return rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    return usage(2);
+  }
+  const std::string cmd = argv[1];
+  if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+    return usage(0);
+  }
+  if (cmd == "topic") {
+    if (argc >= 3 && std::string(argv[2]) == "list") {
+      return topic_list();
+    }
+    return usage(2);
+  }
+  if (cmd == "launch" || cmd == "plan") {
+    LaunchOptions o;
+    o.bin_dir = default_bin_dir();
+    std::string out;
+    coop::runtime::OptionParser parser("coopctl " + cmd);
+    parser.add("time-mode", "realtime | lockstep (default: the scenario's)", &o.time_mode);
+    parser.add("duration", "sim seconds (default: the scenario's)", &o.duration_s);
+    parser.add("out", "run folder (default runs/<scenario>-<time>)", &out);
+    parser.add("domain", "DDS domain", &o.domain);
+    parser.add("profile", "participant profile", &o.profile);
+    parser.add("log-level", "agents' log level", &o.log_level);
+    parser.add("bin-dir", "build tree with the executables", &o.bin_dir);
+    try {
+      if (!parser.parse(argc - 1, argv + 1)) {
+        std::fputs(parser.usage().c_str(), stdout);
+        return 0;
+      }
+    } catch (const coop::runtime::OptionError& e) {
+      std::fprintf(stderr, "coopctl: error: %s\n", e.what());
+      return 2;
+    }
+    if (parser.positional().size() != 1) {
+      std::fprintf(stderr, "coopctl %s: exactly one SCENARIO file expected\n", cmd.c_str());
+      return 2;
+    }
+    return launch(parser.positional()[0], o, out, cmd == "plan");
+  }
+  std::fprintf(stderr, "coopctl: unknown command '%s'\n", cmd.c_str());
+  return usage(2);
+}

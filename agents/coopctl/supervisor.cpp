@@ -1,0 +1,175 @@
+#include "supervisor.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <stdexcept>
+#include <thread>
+
+namespace coop::coopctl {
+
+Supervisor::Supervisor(std::string log_dir, int max_restarts)
+    : log_dir_(std::move(log_dir)), max_restarts_(max_restarts) {}
+
+Supervisor::~Supervisor() { stop_all(std::chrono::milliseconds(2000)); }
+
+std::string Supervisor::log_path(const std::string& name) const {
+  return log_dir_ + "/" + name + ".log";
+}
+
+pid_t Supervisor::spawn(const ProcessSpec& spec) {
+  if (spec.argv.empty() || access(spec.argv[0].c_str(), X_OK) != 0) {
+    throw std::runtime_error("cannot start " + spec.name + ": '" +
+                             (spec.argv.empty() ? std::string() : spec.argv[0]) +
+                             "' is not an executable (was the build complete?)");
+  }
+  const std::string log = log_path(spec.name);
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) {
+    throw std::runtime_error("fork failed for " + spec.name);
+  }
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) {
+      _exit(127);
+    }
+    setpgid(0, 0);  // Ctrl-C reaches coopctl only; it stops the team in order
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (fd >= 0) {
+      dup2(fd, STDOUT_FILENO);
+      dup2(fd, STDERR_FILENO);
+      close(fd);
+    }
+    sigset_t none;
+    sigemptyset(&none);
+    sigprocmask(SIG_SETMASK, &none, nullptr);
+    std::vector<char*> args;
+    std::vector<std::string> copy = spec.argv;
+    for (auto& a : copy) {
+      args.push_back(a.data());
+    }
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+void Supervisor::start(const ProcessSpec& spec) {
+  Child& c = children_[spec.name];
+  c.spec = spec;
+  c.pid = spawn(spec);
+  c.running = true;
+}
+
+std::vector<ExitEvent> Supervisor::poll() {
+  std::vector<ExitEvent> events;
+  for (auto& [name, c] : children_) {
+    if (!c.running) {
+      continue;
+    }
+    int status = 0;
+    if (waitpid(c.pid, &status, WNOHANG) != c.pid) {
+      continue;
+    }
+    c.running = false;
+    ExitEvent e;
+    e.name = name;
+    e.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    if (c.spec.restart && e.code != 0 && c.restarts < max_restarts_) {
+      ++c.restarts;
+      c.pid = spawn(c.spec);
+      c.running = true;
+      e.restarted = true;
+    }
+    events.push_back(e);
+  }
+  return events;
+}
+
+std::map<std::string, int> Supervisor::stop_all(std::chrono::milliseconds grace) {
+  std::map<std::string, int> codes;
+  for (auto& [name, c] : children_) {
+    if (c.running) {
+      ::kill(c.pid, SIGTERM);
+    }
+  }
+  const auto deadline = std::chrono::steady_clock::now() + grace;
+  for (;;) {
+    bool any = false;
+    for (auto& [name, c] : children_) {
+      if (!c.running) {
+        continue;
+      }
+      int status = 0;
+      if (waitpid(c.pid, &status, WNOHANG) == c.pid) {
+        c.running = false;
+        codes[name] = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      } else {
+        any = true;
+      }
+    }
+    if (!any) {
+      break;
+    }
+    if (std::chrono::steady_clock::now() > deadline) {
+      for (auto& [name, c] : children_) {
+        if (c.running) {
+          ::kill(c.pid, SIGKILL);
+          int status = 0;
+          waitpid(c.pid, &status, 0);
+          c.running = false;
+          codes[name] = 128 + SIGKILL;
+        }
+      }
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return codes;
+}
+
+bool Supervisor::signal(const std::string& name, int sig) {
+  const auto it = children_.find(name);
+  if (it == children_.end() || !it->second.running) {
+    return false;
+  }
+  return ::kill(it->second.pid, sig) == 0;
+}
+
+bool Supervisor::running(const std::string& name) const {
+  const auto it = children_.find(name);
+  return it != children_.end() && it->second.running;
+}
+
+std::size_t Supervisor::running_count() const {
+  std::size_t n = 0;
+  for (const auto& [name, c] : children_) {
+    n += c.running ? 1 : 0;
+  }
+  return n;
+}
+
+int Supervisor::restarts(const std::string& name) const {
+  const auto it = children_.find(name);
+  return it == children_.end() ? 0 : it->second.restarts;
+}
+
+std::string Supervisor::last_log_line(const std::string& name) const {
+  std::ifstream in(log_path(name));
+  std::string line;
+  std::string last;
+  while (std::getline(in, line)) {
+    if (!line.empty()) {
+      last = line;
+    }
+  }
+  return last;
+}
+
+}  // namespace coop::coopctl

@@ -1,0 +1,61 @@
+/// @file
+/// Supervisor: starts the team's processes (one log file each), notices exits, restarts the
+/// ones whose policy says so, and stops everything. Children get PR_SET_PDEATHSIG, so they
+/// exit even if coopctl itself is killed with -9. No DDS.
+#pragma once
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "team_plan.hpp"
+
+namespace coop::coopctl {
+
+struct ExitEvent {
+  std::string name;
+  int code = 0;  ///< exit code, or 128 + signal
+  bool restarted = false;
+};
+
+class Supervisor {
+ public:
+  explicit Supervisor(std::string log_dir, int max_restarts = 5);
+  ~Supervisor();
+  Supervisor(const Supervisor&) = delete;
+  Supervisor& operator=(const Supervisor&) = delete;
+
+  /// Starts a process; its stdout and stderr go to LOG_DIR/<name>.log (appended on restarts).
+  void start(const ProcessSpec& spec);
+  /// Reaps exited children; restarts those with a restart policy (up to max_restarts each).
+  std::vector<ExitEvent> poll();
+  /// SIGTERM to every live child, then SIGKILL after `grace`. Returns the exit codes.
+  std::map<std::string, int> stop_all(std::chrono::milliseconds grace);
+  /// Sends `sig` to one child by agent name; false if unknown or not running.
+  bool signal(const std::string& name, int sig);
+
+  bool running(const std::string& name) const;
+  std::size_t running_count() const;
+  std::string log_path(const std::string& name) const;
+  /// The last non-empty line of a process's log (for "why did it fail").
+  std::string last_log_line(const std::string& name) const;
+  int restarts(const std::string& name) const;
+
+ private:
+  struct Child {
+    ProcessSpec spec;
+    pid_t pid = -1;
+    int restarts = 0;
+    bool running = false;
+  };
+  pid_t spawn(const ProcessSpec& spec);
+
+  std::string log_dir_;
+  int max_restarts_;
+  std::map<std::string, Child> children_;
+};
+
+}  // namespace coop::coopctl

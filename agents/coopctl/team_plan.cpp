@@ -1,0 +1,143 @@
+#include "team_plan.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace coop::coopctl {
+namespace {
+
+/// Shortest text that reads back as exactly `v`.
+std::string fmt(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, r.ptr);
+}
+
+}  // namespace
+
+std::string effective_time_mode(const scenario::Scenario& s, const LaunchOptions& o) {
+  if (!o.time_mode.empty()) {
+    return o.time_mode;
+  }
+  return s.time_mode() == scenario::LOCKSTEP ? "lockstep" : "realtime";
+}
+
+std::vector<ProcessSpec> plan_team(const scenario::Scenario& s, const LaunchOptions& o) {
+  if (s.ugvs_size() == 0) {
+    throw std::invalid_argument("scenario '" + s.name() + "' has no UGVs");
+  }
+  const std::string mode = effective_time_mode(s, o);
+  if (mode != "realtime" && mode != "lockstep") {
+    throw std::invalid_argument("time mode must be realtime or lockstep, not '" + mode + "'");
+  }
+  const bool lockstep = mode == "lockstep";
+  const bool ideal = s.ideal_kinematics();
+  const std::string profile = !o.profile.empty() ? o.profile : s.qos_profile();
+  const std::string bin = o.bin_dir + "/";
+
+  std::string ids;
+  for (const auto& u : s.ugvs()) {
+    ids += (ids.empty() ? "" : ",") + std::to_string(u.id());
+  }
+  std::vector<ProcessSpec> plan;
+  const auto common = [&](const std::string& name) {
+    std::vector<std::string> a = {
+        "--name", name,          "--domain",  std::to_string(o.domain), "--time-mode",
+        mode,     "--log-level", o.log_level, "--exit-with-parent"};
+    if (!profile.empty()) {
+      a.insert(a.end(), {"--profile", profile});
+    }
+    return a;
+  };
+  const auto add = [&](ProcessSpec p, const std::vector<std::string>& extra) {
+    const auto c = common(p.name);
+    p.argv.insert(p.argv.end(), c.begin(), c.end());
+    p.argv.insert(p.argv.end(), extra.begin(), extra.end());
+    plan.push_back(std::move(p));
+  };
+
+  // Controllers: the scenario lists them (hot standby by ownership strength); default one.
+  std::vector<scenario::ControllerSpec> controllers(s.controllers().begin(), s.controllers().end());
+  if (controllers.empty()) {
+    scenario::ControllerSpec c;
+    c.set_kind("multitask");
+    c.set_name("controller");
+    c.set_ownership_strength(10);
+    controllers.push_back(c);
+  }
+  std::set<std::string> names;
+  for (auto& c : controllers) {
+    if (c.kind().empty()) c.set_kind("multitask");
+    if (c.name().empty())
+      c.set_name(names.empty() ? "controller" : "controller_" + std::to_string(names.size() + 1));
+    if (!names.insert(c.name()).second) {
+      throw std::invalid_argument("two controllers are named '" + c.name() + "'");
+    }
+  }
+  // In lockstep the robot agents consume the command of the same tick from the strongest one.
+  std::string primary = controllers.front().name();
+  int best = controllers.front().ownership_strength();
+  for (const auto& c : controllers) {
+    if (c.ownership_strength() > best) {
+      best = c.ownership_strength();
+      primary = c.name();
+    }
+  }
+
+  std::vector<std::string> lockstep_agents;
+  add({"mission", "mission", {bin + "agents/mission/coop_mission"}, true},
+      {"--scenario", o.scenario_path});
+  add({"localizer", "localizer", {bin + "agents/localizer/coop_localizer"}, true},
+      {"--ugv-ids", ids});
+  lockstep_agents.push_back("localizer");
+  for (const auto& c : controllers) {
+    std::vector<std::string> extra = {"--kind",
+                                      c.kind(),
+                                      "--ugv-ids",
+                                      ids,
+                                      "--scenario",
+                                      o.scenario_path,
+                                      "--ownership-strength",
+                                      std::to_string(c.ownership_strength())};
+    if (lockstep) extra.insert(extra.end(), {"--lockstep-after", "localizer"});
+    add({c.name(), "controller", {bin + "agents/controller/coop_controller"}, false}, extra);
+    lockstep_agents.push_back(c.name());
+  }
+  add({"weighting", "weighting", {bin + "agents/weighting/coop_weighting"}, true},
+      {"--k-oa", fmt(s.mission().k_oa_s_m())});
+  lockstep_agents.push_back("weighting");
+  {
+    std::vector<std::string> extra;
+    if (ideal) extra.push_back("--ideal-kinematics");
+    if (lockstep) extra.insert(extra.end(), {"--lockstep-after", primary});
+    add({"uav", "uav", {bin + "agents/uav/coop_uav"}, true}, extra);
+    lockstep_agents.push_back("uav");
+  }
+  for (const auto& u : s.ugvs()) {
+    const std::string name = "ugv_" + std::to_string(u.id());
+    std::vector<std::string> extra = {
+        "--id", std::to_string(u.id()),  "--x",       fmt(u.position_m().x()),
+        "--y",  fmt(u.position_m().y()), "--heading", fmt(u.heading_rad())};
+    if (ideal) extra.push_back("--ideal-kinematics");
+    if (lockstep) extra.insert(extra.end(), {"--lockstep-after", primary});
+    add({name, "ugv", {bin + "agents/ugv/coop_ugv"}, true}, extra);
+    lockstep_agents.push_back(name);
+  }
+  {
+    std::vector<std::string> extra = {"--scenario", o.scenario_path};
+    if (o.duration_s >= 0.0) extra.insert(extra.end(), {"--duration", fmt(o.duration_s)});
+    if (lockstep) {
+      std::string list;
+      for (const auto& a : lockstep_agents) list += (list.empty() ? "" : ",") + a;
+      extra.insert(extra.end(), {"--lockstep-agents", list});
+    }
+    // The simulator starts last so that in realtime mode every agent is already listening.
+    add({"sim", "sim", {bin + "sim/app/coop_sim"}, false}, extra);
+  }
+  return plan;
+}
+
+}  // namespace coop::coopctl

@@ -1,0 +1,37 @@
+/// @file
+/// The process layout of a team scenario: which executables run, with which arguments, in
+/// which time mode, and with which restart policy. Pure: tests check plans without spawning.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "coop/scenario/scenario.hpp"
+
+namespace coop::coopctl {
+
+struct LaunchOptions {
+  std::string bin_dir;        ///< build tree holding agents/*/coop_* and sim/app/coop_sim
+  std::string scenario_path;  ///< passed to the processes that read it
+  std::string time_mode;      ///< realtime | lockstep (empty = the scenario's)
+  double duration_s = -1.0;   ///< < 0 = the scenario's
+  int domain = 0;
+  std::string profile;  ///< participant profile (empty = the scenario's, else default)
+  std::string log_level = "info";
+};
+
+struct ProcessSpec {
+  std::string name;  ///< agent name on the bus (unique)
+  std::string role;  ///< sim, uav, ugv, localizer, weighting, controller, mission
+  std::vector<std::string> argv;
+  bool restart = false;  ///< restart when it exits unexpectedly
+};
+
+/// Time mode after applying the override ("realtime" or "lockstep").
+std::string effective_time_mode(const scenario::Scenario& s, const LaunchOptions& o);
+
+/// Builds the process list. Throws std::invalid_argument for an unusable scenario (no UGVs,
+/// unknown controller kind, duplicate controller names).
+std::vector<ProcessSpec> plan_team(const scenario::Scenario& s, const LaunchOptions& o);
+
+}  // namespace coop::coopctl
