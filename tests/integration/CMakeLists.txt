@@ -39,3 +39,7 @@ target_link_libraries(truth_dump PRIVATE coop_dds)
 coop_project_target(truth_dump)
 coop_add_dds_test(sim_process_test process SOURCES sim_process_test.cpp
                   DEPENDS coop_sim truth_dump)
+
+# The controller process against a stub team: failover, scheme switch, fallbacks.
+coop_add_dds_test(controller_process_test process SOURCES controller_process_test.cpp
+                  LIBS coop_dds DEPENDS coop_controller)

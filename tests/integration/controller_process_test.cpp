@@ -1,0 +1,276 @@
+// Process-level tests of coop_controller against a stub team run by the test itself (clock,
+// estimates, obstacle-avoidance terms, weighting gain): hot-standby failover after kill -9,
+// the scheme switch through the mission topic, the stale-gain fallback, and N - 1 operation.
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "coop/dds/participant.hpp"
+#include "coop/dds/reader.hpp"
+#include "coop/dds/writer.hpp"
+#include "coop/runtime/clock.hpp"
+#include "support/process.hpp"
+
+namespace coop::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::string controller() { return bin("agents/controller/coop_controller"); }
+
+/// Publishes, at 100 Hz, what the controller reads: clock, estimates of 4 UGVs seen from a UAV
+/// hovering at 1.5 m, their (zero) v_oa, and the weighting gain (unless switched off).
+class StubTeam {
+ public:
+  explicit StubTeam(int domain)
+      : participant_(dds::ParticipantOptions{domain, "", "", "stub_team"}),
+        clock_(participant_, dds::topics::kSimClock),
+        estimates_(participant_, dds::topics::kEstimates),
+        oa_(participant_, dds::topics::kObstacleAvoidance),
+        gain_(participant_, dds::topics::kWeightingGain),
+        mission_(participant_, dds::topics::kMission),
+        commands_(participant_, dds::topics::kUgvVelocityCmd,
+                  [this](const UgvVelocityCommand& c, const eprosima::fastdds::dds::SampleInfo&) {
+                    std::lock_guard<std::mutex> lock(mutex_);
+                    if (c.robot_id() == 1) {
+                      arrivals_.push_back(
+                          {c.header().sender().to_string(), std::chrono::steady_clock::now()});
+                    }
+                  }),
+        status_(participant_, dds::topics::kTaskStatus,
+                [this](const TaskStatus& s, const eprosima::fastdds::dds::SampleInfo&) {
+                  std::lock_guard<std::mutex> lock(mutex_);
+                  last_status_ = s;
+                  ++statuses_;
+                }) {
+    thread_ = std::thread([this] { loop(); });
+  }
+  ~StubTeam() {
+    stop_ = true;
+    thread_.join();
+  }
+
+  void set_gain_enabled(bool on) { gain_on_ = on; }
+  void set_ugv4_alive(bool on) { ugv4_alive_ = on; }
+  void publish_mission(Scheme scheme, std::uint32_t revision) {
+    MissionSettings m;
+    m.revision(revision);
+    m.gamma_star(0.0625);
+    m.formation_radius_m(0.5);
+    m.formation_enabled(true);
+    m.k_p().x(1);
+    m.k_p().y(1);
+    m.k_p().z(1);
+    m.k_s(1);
+    m.scheme(scheme);
+    m.w_a().x(1);
+    m.w_a().y(1);
+    m.w_a().z(1);
+    m.w_g(1);
+    m.k_oa_s_m(200);
+    mission_.write(m);
+  }
+  struct Arrival {
+    std::string sender;
+    std::chrono::steady_clock::time_point at;
+  };
+  std::vector<Arrival> arrivals() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return arrivals_;
+  }
+  TaskStatus last_status() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return last_status_;
+  }
+  std::uint64_t statuses() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return statuses_;
+  }
+
+ private:
+  void loop() {
+    const double pts[4][2] = {{0.5, 0.1}, {-0.2, 0.5}, {-0.5, -0.2}, {0.1, -0.6}};
+    double t = 0.0;
+    auto next = std::chrono::steady_clock::now();
+    while (!stop_) {
+      t += 0.01;
+      SimClock c;
+      c.header().sim_time_s(t);
+      c.tick_s(0.01);
+      clock_.write(c);
+      RelativeEstimates e;
+      e.header().sim_time_s(t);
+      e.uav_attitude().w(1.0);
+      for (std::uint32_t i = 0; i < 4; ++i) {
+        UgvEstimate u;
+        u.robot_id(i + 1);
+        u.position_c_m().x(pts[i][0]);
+        u.position_c_m().y(-pts[i][1]);
+        u.position_c_m().z(1.5);
+        u.status(TRACK_TRACKING);
+        e.ugvs().push_back(u);
+        if (i < 3 || ugv4_alive_) {
+          ObstacleAvoidance oa;
+          oa.header().sim_time_s(t);
+          oa.robot_id(i + 1);
+          oa_.write(oa);
+        }
+      }
+      estimates_.write(e);
+      if (gain_on_) {
+        WeightingGain g;
+        g.header().sim_time_s(t);
+        g.w_g(1.0);
+        gain_.write(g);
+      }
+      next += 10ms;
+      std::this_thread::sleep_until(next);
+    }
+  }
+
+  dds::Participant participant_;
+  dds::Writer<SimClock> clock_;
+  dds::Writer<RelativeEstimates> estimates_;
+  dds::Writer<ObstacleAvoidance> oa_;
+  dds::Writer<WeightingGain> gain_;
+  dds::Writer<MissionSettings> mission_;
+  dds::Reader<UgvVelocityCommand> commands_;
+  dds::Reader<TaskStatus> status_;
+  std::mutex mutex_;
+  std::vector<Arrival> arrivals_;
+  TaskStatus last_status_;
+  std::uint64_t statuses_ = 0;
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> gain_on_{true};
+  std::atomic<bool> ugv4_alive_{true};
+  std::thread thread_;
+};
+
+template <class Pred>
+bool eventually(Pred pred, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(10ms);
+  }
+  return pred();
+}
+
+Process start_controller(int domain, const std::string& name, int strength) {
+  return Process({controller(), "--domain", std::to_string(domain), "--name", name,
+                  "--ownership-strength", std::to_string(strength), "--ugv-ids", "1,2,3,4"});
+}
+
+TEST(ControllerProcess, StandbyTakesOverAfterKillNineWithinTheBound) {
+  const int domain = unique_domain();
+  StubTeam team(domain);
+  team.publish_mission(SCHEME_2, 1);
+  Process primary = start_controller(domain, "ctrl_primary", 20);
+  Process standby = start_controller(domain, "ctrl_standby", 10);
+  // The strongest instance drives: the standby's commands never reach the reader.
+  ASSERT_TRUE(eventually(
+      [&] {
+        const auto a = team.arrivals();
+        return a.size() > 100 && a.back().sender == "ctrl_primary";
+      },
+      20s))
+      << primary.stdout_text() << standby.stdout_text();
+  std::this_thread::sleep_for(500ms);
+  for (const auto& a : team.arrivals()) {
+    if (a.at > std::chrono::steady_clock::now() - 300ms) {
+      EXPECT_EQ(a.sender, "ctrl_primary") << "the weaker writer must not be delivered";
+    }
+  }
+  primary.signal(SIGKILL);
+  ASSERT_TRUE(eventually(
+      [&] {
+        const auto a = team.arrivals();
+        return !a.empty() && a.back().sender == "ctrl_standby";
+      },
+      5s))
+      << "the standby never took over";
+  std::this_thread::sleep_for(500ms);
+  const auto arrivals = team.arrivals();
+  std::size_t last_primary = 0;
+  for (std::size_t i = 0; i < arrivals.size(); ++i) {
+    if (arrivals[i].sender == "ctrl_primary") last_primary = i;
+  }
+  ASSERT_LT(last_primary + 1, arrivals.size());
+  ASSERT_EQ(arrivals[last_primary + 1].sender, "ctrl_standby");
+  double max_gap_ms = 0.0;
+  for (std::size_t i = 1; i < arrivals.size(); ++i) {
+    max_gap_ms = std::max(
+        max_gap_ms,
+        std::chrono::duration<double, std::milli>(arrivals[i].at - arrivals[i - 1].at).count());
+  }
+  const double takeover_ms = std::chrono::duration<double, std::milli>(
+                                 arrivals[last_primary + 1].at - arrivals[last_primary].at)
+                                 .count();
+  std::printf("hot standby takeover gap: %.1f ms (largest gap between commands: %.1f ms)\n",
+              takeover_ms, max_gap_ms);
+  EXPECT_GT(takeover_ms, 0.0);
+  EXPECT_LT(takeover_ms, 100.0) << "target: under 100 ms with 100 Hz commands";
+  // The UGVs' command validity is 0.2 s: they never see a stale command.
+  EXPECT_LT(max_gap_ms, 200.0);
+}
+
+TEST(ControllerProcess, SchemeSwitchThroughTheMissionMovesEffortToTheUav) {
+  const int domain = unique_domain();
+  StubTeam team(domain);
+  team.publish_mission(SCHEME_2, 1);
+  Process c = start_controller(domain, "ctrl", 10);
+  ASSERT_TRUE(eventually(
+      [&] { return team.last_status().scheme() == SCHEME_2 && team.statuses() > 20; }, 20s))
+      << c.stdout_text();
+  const auto s2 = team.last_status();
+  team.publish_mission(SCHEME_1, 2);
+  ASSERT_TRUE(eventually([&] { return team.last_status().scheme() == SCHEME_1; }, 5s))
+      << c.stdout_text();
+  const auto s1 = team.last_status();
+  auto norm = [](const Vector3& v) {
+    return std::sqrt(v.x() * v.x() + v.y() * v.y() + v.z() * v.z());
+  };
+  // Scheme 1: the UAV alone does the primary task (v_G,p = 0); Scheme 2 shares it.
+  EXPECT_GT(norm(s1.v_a_p_m_s()), norm(s2.v_a_p_m_s()));
+  for (const auto& u : s1.ugvs()) {
+    EXPECT_LT(std::hypot(u.v_g_p_m_s().x(), u.v_g_p_m_s().y()), 1e-9);
+  }
+  double shared = 0.0;
+  for (const auto& u : s2.ugvs()) {
+    shared += std::hypot(u.v_g_p_m_s().x(), u.v_g_p_m_s().y());
+  }
+  EXPECT_GT(shared, 1e-4);
+  EXPECT_NE(c.stdout_text().find("scheme switched"), std::string::npos);
+}
+
+TEST(ControllerProcess, StaleGainFallsBackAndNMinusOneKeepsTheTask) {
+  const int domain = unique_domain();
+  StubTeam team(domain);
+  team.publish_mission(SCHEME_2_ADAPTIVE, 1);
+  Process c = start_controller(domain, "ctrl", 10);
+  ASSERT_TRUE(eventually(
+      [&] { return team.statuses() > 20 && team.last_status().scheme() == SCHEME_2_ADAPTIVE; },
+      20s))
+      << c.stdout_text();
+  EXPECT_EQ(team.last_status().flags() & kTaskFlagStaleGain, 0u);
+  team.set_gain_enabled(false);
+  ASSERT_TRUE(
+      eventually([&] { return (team.last_status().flags() & kTaskFlagStaleGain) != 0; }, 5s));
+  EXPECT_EQ(team.last_status().scheme(), SCHEME_1);
+  EXPECT_NE(c.stdout_text().find("falling back to Scheme 1"), std::string::npos);
+  team.set_ugv4_alive(false);
+  ASSERT_TRUE(eventually([&] { return team.last_status().ugvs().size() == 3; }, 5s));
+  EXPECT_EQ(team.last_status().code(), TASK_OK);
+  EXPECT_NE(c.stdout_text().find("-> {1,2,3} (N = 3)"), std::string::npos) << c.stdout_text();
+}
+
+}  // namespace
+}  // namespace coop::testing
