@@ -59,10 +59,10 @@ struct TopicDef {
     100.0, 0.05, false)                                                                            \
   X(kUgvVelocityCmd, "coop/ugv/velocity_cmd", UgvVelocityCommand, "commands.idl", "command",       \
     100.0, 0.05, true)                                                                             \
-  X(kUavActuation, "coop/sim/uav_velocity", UavVelocityCommand, "commands.idl", "command",    \
-    100.0, 0.05, false)                                                                       \
-  X(kUgvActuation, "coop/sim/ugv_velocity", UgvVelocityCommand, "commands.idl", "command",    \
-    100.0, 0.05, true)                                                                        \
+  X(kUavActuation, "coop/sim/uav_velocity", UavVelocityCommand, "commands.idl", "command", 100.0,  \
+    0.05, false)                                                                                   \
+  X(kUgvActuation, "coop/sim/ugv_velocity", UgvVelocityCommand, "commands.idl", "command", 100.0,  \
+    0.05, true)                                                                                    \
   X(kOdometry, "coop/ugv/odometry", Odometry, "estimation.idl", "stream", 100.0, 0.0, true)        \
   X(kEstimates, "coop/localizer/estimates", RelativeEstimates, "estimation.idl", "stream", 30.0,   \
     0.0, false)                                                                                    \
