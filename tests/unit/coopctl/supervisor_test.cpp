@@ -1,0 +1,89 @@
+#include "supervisor.hpp"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+namespace coop::coopctl {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::string temp_dir() {
+  char t[] = "/tmp/coop-sup-XXXXXX";
+  return mkdtemp(t);
+}
+
+std::vector<ExitEvent> wait_events(Supervisor& s, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    auto e = s.poll();
+    if (!e.empty()) return e;
+    std::this_thread::sleep_for(5ms);
+  }
+  return {};
+}
+
+TEST(Supervisor, LogsOutputPerProcess) {
+  const std::string dir = temp_dir();
+  Supervisor s(dir);
+  s.start({"echoer", "test", {"/bin/sh", "-c", "echo hello from echoer"}, false});
+  const auto e = wait_events(s, 5s);
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].code, 0);
+  EXPECT_EQ(s.last_log_line("echoer"), "hello from echoer");
+}
+
+TEST(Supervisor, RestartsFailingProcessesUpToTheLimit) {
+  Supervisor s(temp_dir(), 2);
+  s.start({"failer", "test", {"/bin/sh", "-c", "exit 3"}, true});
+  int restarts = 0;
+  int final_code = -1;
+  for (int i = 0; i < 3; ++i) {
+    for (const auto& e : wait_events(s, 5s)) {
+      EXPECT_EQ(e.code, 3);
+      restarts += e.restarted ? 1 : 0;
+      final_code = e.restarted ? final_code : e.code;
+    }
+  }
+  EXPECT_EQ(restarts, 2);
+  EXPECT_EQ(final_code, 3);
+  EXPECT_FALSE(s.running("failer"));
+}
+
+TEST(Supervisor, CleanExitIsNotRestarted) {
+  Supervisor s(temp_dir());
+  s.start({"ok", "test", {"/bin/true"}, true});
+  const auto e = wait_events(s, 5s);
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_FALSE(e[0].restarted);
+}
+
+TEST(Supervisor, StopAllTerminatesAndKillsStragglers) {
+  Supervisor s(temp_dir());
+  s.start({"sleeper", "test", {"/bin/sleep", "30"}, false});
+  s.start({"stubborn", "test", {"/bin/sh", "-c", "trap '' TERM; sleep 30"}, false});
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(s.running_count(), 2u);
+  const auto codes = s.stop_all(300ms);
+  EXPECT_EQ(codes.at("sleeper"), 128 + SIGTERM);
+  EXPECT_EQ(codes.at("stubborn"), 128 + SIGKILL);
+  EXPECT_EQ(s.running_count(), 0u);
+}
+
+TEST(Supervisor, MissingExecutableIsAClearError) {
+  Supervisor s(temp_dir());
+  try {
+    s.start({"ghost", "test", {"/nonexistent/coop_ghost"}, false});
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/coop_ghost"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace coop::coopctl

@@ -1,0 +1,98 @@
+#include "team_plan.hpp"
+
+#include <algorithm>
+
+#include <gtest/gtest.h>
+
+namespace coop::coopctl {
+namespace {
+
+scenario::Scenario team(int n, bool lockstep) {
+  std::string text = "name: \"t\"\n";
+  for (int i = 1; i <= n; ++i) {
+    text += "ugvs { id: " + std::to_string(i) + " position_m { x: " + std::to_string(i) + " } }\n";
+  }
+  text += lockstep ? "time_mode: LOCKSTEP\n" : "";
+  return scenario::parse_scenario(text, "t.txtpb");
+}
+
+LaunchOptions options() {
+  LaunchOptions o;
+  o.bin_dir = "/b";
+  o.scenario_path = "/s.txtpb";
+  return o;
+}
+
+bool has(const ProcessSpec& p, const std::string& a, const std::string& b) {
+  for (std::size_t i = 0; i + 1 < p.argv.size(); ++i) {
+    if (p.argv[i] == a && p.argv[i + 1] == b) return true;
+  }
+  return false;
+}
+
+TEST(TeamPlan, EveryRoleOnceAndOneUgvAgentPerRobot) {
+  const auto plan = plan_team(team(3, false), options());
+  std::vector<std::string> names;
+  for (const auto& p : plan) names.push_back(p.name);
+  for (const char* n : {"sim", "uav", "localizer", "weighting", "controller", "mission", "ugv_1",
+                        "ugv_2", "ugv_3"}) {
+    EXPECT_EQ(std::count(names.begin(), names.end(), n), 1) << n;
+  }
+  EXPECT_EQ(plan.back().name, "sim") << "the simulator starts last";
+  for (const auto& p : plan) {
+    EXPECT_TRUE(has(p, "--time-mode", "realtime")) << p.name;
+    EXPECT_NE(std::find(p.argv.begin(), p.argv.end(), "--exit-with-parent"), p.argv.end());
+  }
+}
+
+TEST(TeamPlan, LockstepWiresTheChainAndTheSimulatorWaitsForEveryAgent) {
+  const auto plan = plan_team(team(2, true), options());
+  for (const auto& p : plan) {
+    if (p.role == "ugv" || p.role == "uav") {
+      EXPECT_TRUE(has(p, "--lockstep-after", "controller"));
+    }
+    if (p.role == "controller") {
+      EXPECT_TRUE(has(p, "--lockstep-after", "localizer"));
+    }
+    if (p.role == "sim") {
+      EXPECT_TRUE(has(p, "--lockstep-agents", "localizer,controller,weighting,uav,ugv_1,ugv_2"));
+    }
+  }
+}
+
+TEST(TeamPlan, TimeModeOverrideWins) {
+  LaunchOptions o = options();
+  o.time_mode = "realtime";
+  EXPECT_EQ(effective_time_mode(team(2, true), o), "realtime");
+  o.time_mode = "fast";
+  EXPECT_THROW(plan_team(team(2, true), o), std::invalid_argument);
+}
+
+TEST(TeamPlan, HotStandbyControllersAndTheStrongestLeadsTheLockstepChain) {
+  scenario::Scenario s = team(2, true);
+  auto* a = s.add_controllers();
+  a->set_name("ctrl_a");
+  a->set_ownership_strength(10);
+  auto* b = s.add_controllers();
+  b->set_name("ctrl_b");
+  b->set_ownership_strength(20);
+  const auto plan = plan_team(s, options());
+  int controllers = 0;
+  for (const auto& p : plan) {
+    if (p.role == "controller") ++controllers;
+    if (p.role == "ugv") {
+      EXPECT_TRUE(has(p, "--lockstep-after", "ctrl_b"));
+    }
+  }
+  EXPECT_EQ(controllers, 2);
+  b->set_name("ctrl_a");
+  EXPECT_THROW(plan_team(s, options()), std::invalid_argument);
+}
+
+TEST(TeamPlan, NoUgvsIsRefused) {
+  EXPECT_THROW(plan_team(scenario::parse_scenario("name: \"e\"\n", "e"), options()),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace coop::coopctl
