@@ -43,3 +43,15 @@ coop_add_dds_test(sim_process_test process SOURCES sim_process_test.cpp
 # The controller process against a stub team: failover, scheme switch, fallbacks.
 coop_add_dds_test(controller_process_test process SOURCES controller_process_test.cpp
                   LIBS coop_dds DEPENDS coop_controller)
+
+
+# The localizer process against the unit tests' synthetic scenario, published over DDS.
+if(TARGET coop_localizer)
+  coop_add_dds_test(localizer_process_test process
+                    SOURCES localizer_process_test.cpp
+                            ${CMAKE_SOURCE_DIR}/tests/unit/localizer/scenario.cpp
+                    LIBS coop_dds coop_localizer_core
+                    DEPENDS coop_localizer)
+  target_include_directories(localizer_process_test PRIVATE
+                             ${CMAKE_SOURCE_DIR}/tests/unit/localizer)
+endif()
