@@ -27,6 +27,14 @@ for pkg in "${PACKAGES[@]}"; do
   fi
 done
 
+# Node.js + npm run the MCAP conformance test (the official @mcap/core reader). A machine that
+# already has a node (e.g. a non-Debian build) keeps it; otherwise take Debian's.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  for pkg in nodejs npm; do
+    dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
+  done
+fi
+
 if [ ${#missing[@]} -gt 0 ]; then
   echo "coop setup: installing ${missing[*]}"
   SUDO=()

@@ -55,3 +55,5 @@ if(TARGET coop_localizer)
   target_include_directories(localizer_process_test PRIVATE
                              ${CMAKE_SOURCE_DIR}/tests/unit/localizer)
 endif()
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/mcap_tests.cmake)
