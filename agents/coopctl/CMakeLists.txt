@@ -4,6 +4,11 @@ target_include_directories(coop_coopctl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(coop_coopctl_core PUBLIC coop_scenario)
 coop_project_target(coop_coopctl_core)
 
+add_library(coop_coopctl_report STATIC report.cpp)
+target_include_directories(coop_coopctl_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(coop_coopctl_report PUBLIC coop_mcap coop_idl coop_proto)
+coop_project_target(coop_coopctl_report)
+
 add_executable(coopctl main.cpp)
-target_link_libraries(coopctl PRIVATE coop_coopctl_core coop_dds coop_runtime)
+target_link_libraries(coopctl PRIVATE coop_coopctl_core coop_coopctl_report coop_dds coop_runtime)
 coop_project_target(coopctl)

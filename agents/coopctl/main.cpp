@@ -24,6 +24,7 @@
 #include "coop/runtime/options.hpp"
 #include "coop/runtime/stop.hpp"
 #include "coop/scenario/scenario.hpp"
+#include "report.hpp"
 #include "supervisor.hpp"
 #include "team_plan.hpp"
 
@@ -39,6 +40,7 @@ int usage(int code) {
       "  launch SCENARIO [options]   start and supervise the team; Ctrl-C stops it\n"
       "  plan SCENARIO [options]     print the process layout only\n"
       "  topic list                  every topic: name, type, QoS profile, rate\n"
+      "  report RUN_DIR|FILE.mcap    summary.json + PNG plots (into RUN_DIR/report)\n"
       "launch/plan options: --time-mode realtime|lockstep, --duration S, --out DIR,\n"
       "  --domain N, --profile NAME, --log-level L, --bin-dir DIR\n",
       code == 0 ? stdout : stderr);
@@ -96,6 +98,8 @@ struct LiveStatus {
   std::map<std::string, std::pair<std::string, std::int64_t>> agents;  // name -> state, wall ns
 };
 
+int report(const std::string& target);
+
 int launch(const std::string& scenario_path, LaunchOptions o, const std::string& out_arg,
            bool dry_run) {
   coop::runtime::setup_logging("coopctl", spdlog::level::info);
@@ -118,8 +122,8 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
   std::printf("scenario '%s': %d UGV(s), %d obstacle(s), %s time, %s kinematics, domain %d\n",
               s.name().c_str(), s.ugvs_size(), s.obstacles_size(), mode.c_str(),
               s.ideal_kinematics() ? "ideal" : "full", o.domain);
-  print_plan(plan);
   if (dry_run) {
+    print_plan(plan);
     return 0;
   }
   const fs::path run_dir =
@@ -130,6 +134,9 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
     std::fprintf(stderr, "coopctl: cannot create %s: %s\n", run_dir.c_str(), ec.message().c_str());
     return 1;
   }
+  o.recording_path = fs::absolute(run_dir / "recording.mcap").string();
+  plan = coop::coopctl::plan_team(s, o);
+  print_plan(plan);
   {
     std::ofstream layout(run_dir / "layout.txt");
     for (const auto& p : plan) {
@@ -245,8 +252,43 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
   if (rc != 0) {
     std::fprintf(stderr, "coopctl: %s\n", reason.c_str());
   }
+  if (fs::exists(run_dir / "recording.mcap")) {
+    std::fflush(stdout);
+    report((run_dir).string());
+  }
   std::printf("run folder: %s\n", fs::absolute(run_dir).c_str());
   return rc;
+}
+
+int report(const std::string& target) {
+  coop::runtime::setup_logging("coopctl", spdlog::level::info);
+  const fs::path in =
+      fs::is_directory(target) ? fs::path(target) / "recording.mcap" : fs::path(target);
+  const fs::path out = (fs::is_directory(target) ? fs::path(target) : in.parent_path()) / "report";
+  coop::coopctl::RunSeries run;
+  try {
+    run = coop::coopctl::load_run(in.string());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "coopctl report: %s: %s\n", in.c_str(), e.what());
+    return 1;
+  }
+  for (const auto& w : run.warnings) {
+    spdlog::warn("{}", w);
+  }
+  const auto summary = coop::coopctl::summarize(run);
+  const auto files = coop::coopctl::write_report(run, summary, out.string());
+  std::printf("%llu records, %zu task cycles, %zu ground-truth samples%s\n",
+              static_cast<unsigned long long>(run.records), run.task.size(), run.truth.size(),
+              run.truncated ? " (unfinished recording: truncated tail skipped)" : "");
+  std::printf(
+      "|e_p| %.3g -> %.3g, |e_s| %.3g -> %.3g, OA windows %d, max |e_p| in OA %.3g, "
+      "max |e_s| in OA %.3g, e_s recovery %.2f s, min clearance %.3f m\n",
+      summary.ep_norm_initial(), summary.ep_norm_final(), summary.es_norm_initial(),
+      summary.es_norm_final(), summary.oa_windows_size(), summary.ep_norm_max_during_oa(),
+      summary.es_norm_max_during_oa(), summary.es_recovery_time_s(),
+      summary.min_obstacle_clearance_m());
+  std::printf("report: %s (%zu files)\n", fs::absolute(out).c_str(), files.size());
+  return 0;
 }
 
 }  // namespace
@@ -264,6 +306,12 @@ int main(int argc, char** argv) {
       return topic_list();
     }
     return usage(2);
+  }
+  if (cmd == "report") {
+    if (argc != 3) {
+      return usage(2);
+    }
+    return report(argv[2]);
   }
   if (cmd == "launch" || cmd == "plan") {
     LaunchOptions o;

@@ -164,12 +164,16 @@ std::string Supervisor::last_log_line(const std::string& name) const {
   std::ifstream in(log_path(name));
   std::string line;
   std::string last;
+  std::string reason;  // a process's own one-line failure reason beats its last log line
   while (std::getline(in, line)) {
     if (!line.empty()) {
       last = line;
+      if (line.find("failed") != std::string::npos || line.find("error") != std::string::npos) {
+        reason = line;
+      }
     }
   }
-  return last;
+  return reason.empty() ? last : reason;
 }
 
 }  // namespace coop::coopctl

@@ -40,7 +40,8 @@ class Supervisor {
   bool running(const std::string& name) const;
   std::size_t running_count() const;
   std::string log_path(const std::string& name) const;
-  /// The last non-empty line of a process's log (for "why did it fail").
+  /// Why a process stopped: the last log line that says "failed" or "error", else the last
+  /// non-empty line.
   std::string last_log_line(const std::string& name) const;
   int restarts(const std::string& name) const;
 

@@ -88,10 +88,24 @@ std::vector<ProcessSpec> plan_team(const scenario::Scenario& s, const LaunchOpti
   }
 
   std::vector<std::string> lockstep_agents;
+  if (!o.recording_path.empty()) {
+    // First, so that it is matched before anything else publishes.
+    add({"recorder", "recorder", {bin + "agents/recorder/coop_record"}, false},
+        {"--out", o.recording_path, "--scenario-name", s.name()});
+    lockstep_agents.push_back("recorder");
+  }
   add({"mission", "mission", {bin + "agents/mission/coop_mission"}, true},
       {"--scenario", o.scenario_path});
+  // The robots' start placements are known to the operator (the scenario): they seed the
+  // localizer's identities, as a team that starts at rest cannot be identified from motion.
+  std::string priors;
+  for (const auto& u : s.ugvs()) {
+    priors += (priors.empty() ? "" : ",") + std::to_string(u.id()) + ":" + fmt(u.position_m().x()) +
+              ":" + fmt(u.position_m().y()) + ":" + fmt(u.heading_rad());
+  }
   add({"localizer", "localizer", {bin + "agents/localizer/coop_localizer"}, true},
-      {"--ugv-ids", ids});
+      {"--ugv-ids", ids, "--prior", priors, "--uav-start",
+       fmt(s.uav().position_m().x()) + "," + fmt(s.uav().position_m().y())});
   lockstep_agents.push_back("localizer");
   for (const auto& c : controllers) {
     std::vector<std::string> extra = {"--kind",
@@ -122,6 +136,7 @@ std::vector<ProcessSpec> plan_team(const scenario::Scenario& s, const LaunchOpti
         "--id", std::to_string(u.id()),  "--x",       fmt(u.position_m().x()),
         "--y",  fmt(u.position_m().y()), "--heading", fmt(u.heading_rad())};
     if (ideal) extra.push_back("--ideal-kinematics");
+    if (!s.oa_policy().empty()) extra.insert(extra.end(), {"--oa-policy", s.oa_policy()});
     if (lockstep) extra.insert(extra.end(), {"--lockstep-after", primary});
     add({name, "ugv", {bin + "agents/ugv/coop_ugv"}, true}, extra);
     lockstep_agents.push_back(name);

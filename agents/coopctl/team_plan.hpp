@@ -18,6 +18,7 @@ struct LaunchOptions {
   int domain = 0;
   std::string profile;  ///< participant profile (empty = the scenario's, else default)
   std::string log_level = "info";
+  std::string recording_path;  ///< MCAP file for coop_record; empty = no recorder
 };
 
 struct ProcessSpec {

@@ -1351,6 +1351,26 @@ InputResult Localizer::on_velocity(const VelocitySample& sample) {
 std::optional<Estimates> Localizer::on_camera(const CameraFrame& frame, InputResult* result) {
   return impl_->on_camera(frame, result);
 }
+bool Localizer::seed(std::uint32_t id, const Eigen::Vector2d& r_world_m, double sigma_m,
+                     std::optional<double> odometry_rotation_rad) {
+  Impl& m = *impl_;
+  if (!r_world_m.allFinite() || !std::isfinite(sigma_m) || sigma_m <= 0.0 ||
+      sigma_m >= m.config.prior_max_sigma_m ||
+      (odometry_rotation_rad && !std::isfinite(*odometry_rotation_rad))) {
+    return false;
+  }
+  for (std::size_t i = 0; i < m.tracks.size(); ++i) {
+    if (m.tracks[i].id == id) {
+      m.set_r(i, r_world_m, sigma_m * sigma_m);
+      if (odometry_rotation_rad) {
+        m.set_phi(i, *odometry_rotation_rad, 1e-4);
+      }
+      return true;
+    }
+  }
+  return false;
+}
+
 const LocalizerConfig& Localizer::config() const { return impl_->config; }
 const Counters& Localizer::counters() const { return impl_->counters; }
 

@@ -232,6 +232,16 @@ class Localizer {
   /// frame is refused; a refused frame changes nothing.
   std::optional<Estimates> on_camera(const CameraFrame& frame, InputResult* result = nullptr);
 
+  /// Starts UGV `id`'s track from a known placement (the scenario's start poses): its
+  /// horizontal position relative to the camera centre r = x_i - p_C (world axes, m) with
+  /// standard deviation `sigma_m` (< prior_max_sigma_m), and, if known, the rotation of its
+  /// odometry frame in W (its start heading). Identity is then confirmed by
+  /// `reacquire_hits` gated points, as for a re-acquisition; without a prior a UGV is identified
+  /// from its motion only, so a team that starts at rest stays unidentified. Returns false for
+  /// an unknown id or a non-finite/out-of-range value (nothing changes).
+  bool seed(std::uint32_t id, const Eigen::Vector2d& r_world_m, double sigma_m,
+            std::optional<double> odometry_rotation_rad);
+
   const LocalizerConfig& config() const;
   const Counters& counters() const;
 

@@ -3,8 +3,10 @@
 // publishes coop/localizer/estimates once per camera frame. The algorithm is
 // coop::localizer::Localizer (localizer.hpp, README.md); this file only wires it to DDS.
 #include <chrono>
+#include <cstdio>
 #include <deque>
 #include <mutex>
+#include <sstream>
 #include <string>
 
 #include <spdlog/spdlog.h>
@@ -43,6 +45,13 @@ int main(int argc, char** argv) {
   double stale_timeout_s = 0.5;
   auto& opt = runner.options();
   opt.add("ugv-ids", "comma-separated robot ids of the team", &ugv_ids);
+  std::string priors;
+  std::string uav_start;
+  double prior_sigma_m = 0.1;
+  opt.add("prior", "known start placements: id:x:y:heading,... (world, m, rad; from the scenario)",
+          &priors);
+  opt.add("uav-start", "the UAV's start position x,y (world, m), for --prior", &uav_start);
+  opt.add("prior-sigma", "standard deviation of the start placements, m", &prior_sigma_m);
   opt.add("camera-rotation", "R_BC row-major, 9 numbers (default: downward diag(1,-1,-1))",
           &camera_rotation);
   opt.add("camera-offset", "t_BC: camera centre in the body frame, m, 3 numbers (default 0)",
@@ -77,6 +86,27 @@ int main(int argc, char** argv) {
     config.attitude_timeout_s = config.altimeter_timeout_s = config.velocity_timeout_s =
         config.odometry_timeout_s = stale_timeout_s;
     coop::localizer::Localizer localizer(config);  // refuses a bad parameter, naming it
+    if (!priors.empty()) {
+      double ux = 0.0;
+      double uy = 0.0;
+      if (std::sscanf(uav_start.c_str(), "%lf,%lf", &ux, &uy) != 2) {
+        throw std::invalid_argument("--prior needs --uav-start x,y");
+      }
+      std::stringstream list(priors);
+      for (std::string item; std::getline(list, item, ',');) {
+        unsigned id = 0;
+        double x = 0.0;
+        double y = 0.0;
+        double heading = 0.0;
+        if (std::sscanf(item.c_str(), "%u:%lf:%lf:%lf", &id, &x, &y, &heading) != 4 ||
+            !localizer.seed(id, {x - ux, y - uy}, prior_sigma_m, heading)) {
+          throw std::invalid_argument("--prior: '" + item +
+                                      "' is not id:x:y:heading of a team robot");
+        }
+      }
+      spdlog::info("start placements known for {}: identities confirmed by the first frames",
+                   priors);
+    }
 
     std::mutex mutex;
     std::deque<PendingFrame> pending;

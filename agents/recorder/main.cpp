@@ -22,6 +22,9 @@ int main(int argc, char** argv) {
   std::string out_path;
   std::string topics;
   runner.options().add("out", "MCAP file to write (required)", &out_path);
+  std::string scenario_name;
+  runner.options().add("scenario-name", "scenario name stored in the file's metadata",
+                       &scenario_name);
   runner.options().add("topics", "comma-separated topics to record (default: every topic)",
                        &topics);
   return runner.run(argc, argv, [&](coop::dds::AgentContext& ctx) {
@@ -34,7 +37,8 @@ int main(int argc, char** argv) {
                             {"profile", ctx.participant().profile()},
                             {"time_mode", ctx.options().time_mode},
                             {"start_wall_time_ns", std::to_string(coop::runtime::wall_time_ns())},
-                            {"pid", std::to_string(getpid())}};
+                            {"pid", std::to_string(getpid())},
+                            {"scenario", scenario_name}};
     coop::recorder::Recorder recorder(out_path, coop::recorder::table_topics(topics),
                                       coop::idl_text(), options);
     {

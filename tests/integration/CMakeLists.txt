@@ -44,6 +44,17 @@ coop_add_dds_test(sim_process_test process SOURCES sim_process_test.cpp
 coop_add_dds_test(controller_process_test process SOURCES controller_process_test.cpp
                   LIBS coop_dds DEPENDS coop_controller)
 
+# The robot agents against the simulator: lockstep determinism (dynamic and ideal kinematics),
+# realtime tracking, safe behaviour without commands, start-up failures.
+coop_add_dds_test(robot_agents_test process SOURCES robot_agents_test.cpp LIBS coop_dds
+                  DEPENDS coop_sim coop_uav coop_ugv truth_dump)
+
+# The whole team through coopctl (label "team": minutes, not seconds).
+coop_add_dds_test(team_test team SOURCES team_test.cpp LIBS coop_dds
+                  DEPENDS coopctl coop_sim coop_controller coop_weighting coop_mission coop_uav
+                          coop_ugv coop_localizer coop_record)
+target_compile_definitions(team_test PRIVATE COOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+include(${CMAKE_CURRENT_SOURCE_DIR}/mcap_tests.cmake)
 
 # The localizer process against the unit tests' synthetic scenario, published over DDS.
 if(TARGET coop_localizer)
@@ -55,5 +66,3 @@ if(TARGET coop_localizer)
   target_include_directories(localizer_process_test PRIVATE
                              ${CMAKE_SOURCE_DIR}/tests/unit/localizer)
 endif()
-
-include(${CMAKE_CURRENT_SOURCE_DIR}/mcap_tests.cmake)

@@ -119,9 +119,11 @@ class SpdlogConsumer : public eprosima::fastdds::dds::LogConsumer {
     // flight when a peer deletes its readers at shutdown; no MAC address inside a network
     // namespace (Fast DDS then derives its GUID prefix from the IP); a shared-memory buffer
     // recycled before a peer read it during the start-up discovery burst (discovery traffic is
-    // reliable and resent; the process tests check that no stream sample goes missing).
+    // reliable and resent; the process tests check that no stream sample goes missing); a reader
+    // whose resource limits exceed what one matched writer can use (it sizes per writer).
     static const char* const kBenign[] = {"NO readers are listening", "Cannot get MAC addresses",
-                                          "Buffer is being invalidated"};
+                                          "Buffer is being invalidated",
+                                          "was configured to have a large history"};
     for (const char* benign : kBenign) {
       if (entry.message.find(benign) != std::string::npos) {
         level = spdlog::level::debug;

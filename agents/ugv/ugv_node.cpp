@@ -1,0 +1,196 @@
+#include "ugv_node.hpp"
+
+#include <cstdint>
+#include <mutex>
+#include <set>
+#include <string>
+
+#include <spdlog/spdlog.h>
+
+#include "coop/dds/reader.hpp"
+#include "coop/dds/step_driver.hpp"
+#include "coop/dds/writer.hpp"
+#include "ugv_translate.hpp"
+
+namespace coop::ugv {
+namespace {
+
+using eprosima::fastdds::dds::SampleInfo;
+
+/// Counts every refused sample on coop/status and logs the first of each (input, reason);
+/// samples of other robots on the shared keyed topics are only mentioned once per topic.
+class InputLog {
+ public:
+  InputLog(dds::AgentContext& ctx, std::uint32_t id) : ctx_(ctx), id_(id) {}
+  void note(const char* topic, std::uint32_t sample_id, InputResult r) {
+    if (r == InputResult::kAccepted) {
+      return;
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (r == InputResult::kOtherRobot) {
+      // Keyed by the (static) topic name pointer: no allocation once each topic is known.
+      if (foreign_.insert(topic).second) {
+        spdlog::info(
+            "{} also carries other robots' samples (first: robot {}); robot {} ignores "
+            "them",
+            topic, sample_id, id_);
+      }
+      return;
+    }
+    ctx_.count_rejected();
+    if (logged_.insert(std::string(topic) + ": " + to_string(r)).second) {
+      spdlog::warn("rejected {} sample: {} (further ones are only counted in coop/status)", topic,
+                   to_string(r));
+    }
+  }
+
+ private:
+  dds::AgentContext& ctx_;
+  std::uint32_t id_;
+  std::mutex mutex_;
+  std::set<std::string> logged_;
+  std::set<const char*> foreign_;
+};
+
+/// Publishes the agent state for a driver output when it changes (the details are string
+/// literals, so the comparison is by pointer and nothing is allocated per step).
+class StateReporter {
+ public:
+  explicit StateReporter(dds::AgentContext& ctx) : ctx_(ctx) {}
+  void report(const DriverOutput& out) {
+    switch (out.mode) {
+      case DriverMode::kWaitingForEncoders:
+        set(AGENT_STARTING, to_string(out.mode));
+        return;
+      case DriverMode::kTracking:
+        if (!out.scan_fresh) {
+          set(AGENT_DEGRADED, "laser scan stale: no obstacle avoidance");
+        } else {
+          set(AGENT_RUNNING, "");
+        }
+        return;
+      case DriverMode::kStoppedNoCommand:
+      case DriverMode::kStoppedStaleCommand:
+      case DriverMode::kStoppedStaleEncoders:
+        set(AGENT_SAFE, to_string(out.mode));
+        return;
+    }
+  }
+
+ private:
+  void set(AgentState state, const char* detail) {
+    if (state != state_ || detail != detail_) {
+      state_ = state;
+      detail_ = detail;
+      ctx_.set_state(state, detail);
+    }
+  }
+
+  dds::AgentContext& ctx_;
+  AgentState state_ = AGENT_STOPPING;
+  const char* detail_ = nullptr;
+};
+
+}  // namespace
+
+int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
+  const std::uint32_t id = options.config.robot_id;
+  ctx.set_robot_id(id);
+  std::mutex mutex;
+  Driver driver(options.config);  // refuses a bad parameter or policy, naming it
+  InputLog log(ctx, id);
+  coop::Origin command_origin;
+  coop::Origin encoder_origin;
+  coop::Origin scan_origin;
+
+  auto& p = ctx.participant();
+  dds::StepDriver step_driver(ctx, options.rate_hz);
+  std::unique_ptr<dds::Writer<coop::WheelSpeedCommand>> wheel_writer;
+  std::unique_ptr<dds::Writer<coop::UgvVelocityCommand>> actuation_writer;
+  if (options.ideal_kinematics) {
+    actuation_writer =
+        std::make_unique<dds::Writer<coop::UgvVelocityCommand>>(p, dds::topics::kUgvActuation);
+    step_driver.output(*actuation_writer);
+  } else {
+    wheel_writer =
+        std::make_unique<dds::Writer<coop::WheelSpeedCommand>>(p, dds::topics::kWheelCmd);
+    step_driver.output(*wheel_writer);
+  }
+  dds::Writer<coop::Odometry> odometry_writer(p, dds::topics::kOdometry);
+  dds::Writer<coop::ObstacleAvoidance> oa_writer(p, dds::topics::kObstacleAvoidance);
+  step_driver.output(odometry_writer);
+  step_driver.output(oa_writer);
+
+  dds::Reader<coop::UgvVelocityCommand> command(
+      p, dds::topics::kUgvVelocityCmd, [&](const coop::UgvVelocityCommand& m, const SampleInfo&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        const InputResult r = driver.set_command(from_idl(m));
+        if (r == InputResult::kAccepted) {
+          command_origin = m.header().origin();
+        }
+        log.note(dds::topics::kUgvVelocityCmd.info.name.data(), m.robot_id(), r);
+      });
+  dds::Reader<coop::WheelEncoders> encoders(
+      p, dds::topics::kEncoders, [&](const coop::WheelEncoders& m, const SampleInfo&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        const InputResult r = driver.set_encoders(from_idl(m));
+        if (r == InputResult::kAccepted) {
+          encoder_origin = m.header().origin();
+        }
+        log.note(dds::topics::kEncoders.info.name.data(), m.robot_id(), r);
+      });
+  dds::Reader<coop::LaserScan> scan(
+      p, dds::topics::kLaserScan, [&](const coop::LaserScan& m, const SampleInfo&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        const InputResult r = driver.set_scan(from_idl(m));
+        if (r == InputResult::kAccepted) {
+          scan_origin = m.header().origin();
+        }
+        log.note(dds::topics::kLaserScan.info.name.data(), m.robot_id(), r);
+      });
+  step_driver.input(command);
+  step_driver.input(encoders);
+  step_driver.input(scan);
+  spdlog::info(
+      "robot {}: start ({:.3f}, {:.3f}) m, heading {:.3f} rad; {} Hz; obstacle avoidance '{}' "
+      "added on board to v_G (published on {}); {}",
+      id, options.start_m.x(), options.start_m.y(), options.config.initial_heading_rad,
+      options.rate_hz, options.config.oa_policy, dds::topics::kObstacleAvoidance.info.name,
+      options.ideal_kinematics ? "ideal kinematics: v_G + v_oa on coop/sim/ugv_velocity"
+                               : "wheel speeds on coop/ugv/wheel_cmd");
+
+  coop::WheelSpeedCommand wheel_msg;
+  coop::UgvVelocityCommand actuation_msg;
+  coop::Odometry odometry_msg;
+  coop::ObstacleAvoidance oa_msg;
+  std::uint64_t stale_seen = 0;
+  StateReporter state(ctx);
+  step_driver.run([&](double now_s) {
+    std::lock_guard<std::mutex> lock(mutex);
+    const DriverOutput& out = driver.step(now_s);
+    ctx.count_stale(driver.stale_events() - stale_seen);
+    stale_seen = driver.stale_events();
+    const coop::Origin origin = out.command_fresh ? command_origin : coop::Origin{};
+    if (options.ideal_kinematics) {
+      to_idl(out.feature_velocity_m_s, id, now_s, actuation_msg);
+      actuation_msg.header().origin(origin);
+      actuation_writer->write(actuation_msg);
+    } else {
+      to_idl(out.drive.wheels, id, now_s, wheel_msg);
+      wheel_msg.header().origin(origin);
+      wheel_writer->write(wheel_msg);
+    }
+    if (out.odometry_new) {
+      to_idl(driver.odometry(), id, odometry_msg);
+      odometry_msg.header().origin(encoder_origin);
+      odometry_writer.write(odometry_msg);
+    }
+    to_idl(out, id, now_s, oa_msg);
+    oa_msg.header().origin(out.scan_fresh ? scan_origin : coop::Origin{});
+    oa_writer.write(oa_msg);
+    state.report(out);
+  });
+  return 0;
+}
+
+}  // namespace coop::ugv

@@ -1,0 +1,364 @@
+// Process-level tests of the robot agents (coop_uav, coop_ugv) against coop_sim: a lockstep run
+// of the simulator with the UAV agent and two UGV agents is bit-identical when repeated (issue 5
+// item 4), in dynamic and in ideal-kinematics mode; in real time they come up, make their robots
+// safe without commands and stop cleanly. The velocity commands come from a stub controller
+// inside this test process that takes part in the lockstep protocol like any agent.
+#include <signal.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "coop/dds/agent.hpp"
+#include "coop/dds/participant.hpp"
+#include "coop/dds/reader.hpp"
+#include "coop/dds/step_driver.hpp"
+#include "coop/dds/writer.hpp"
+#include "support/process.hpp"
+
+namespace coop::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::string write_file(const std::string& name, const std::string& text) {
+  const std::string path = "/tmp/coop-robots-" + name + "-" + std::to_string(getpid()) + ".txtpb";
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Dynamic mode: noisy sensors, gusty wind, a cylinder ahead of UGV 1.
+const char* kDynamic = R"(name: "robots_dynamic"
+uav { position_m { x: 0 y: 0 z: 1.5 } }
+ugvs { id: 1 position_m { x: 0.5 y: 0 } }
+ugvs { id: 2 position_m { x: -0.5 y: 0.3 } heading_rad: 1.0 }
+obstacles { center_m { x: 0.9 y: 0 } radius_m: 0.1 }
+wind { mean_m_s { x: 0.5 y: 0 z: 0 } turbulence_sigma_m_s: 0.2 gust_rate_hz: 0.2 gust_peak_m_s: 1 }
+seed: 5
+)";
+
+const char* kIdeal = R"(name: "robots_ideal"
+uav { position_m { x: 0 y: 0 z: 1.5 } }
+ugvs { id: 1 position_m { x: 0.5 y: 0 } }
+ugvs { id: 2 position_m { x: -0.5 y: 0.3 } heading_rad: 1.0 }
+obstacles { center_m { x: 0.9 y: 0 } radius_m: 0.1 }
+ideal_kinematics: true
+ideal_sensors: true
+seed: 5
+)";
+
+constexpr double kUavVx = 0.3;
+constexpr double kUavVy = -0.2;
+constexpr double kUavVz = 0.1;
+constexpr double kUgvV = 0.1;
+
+/// A stub controller inside the test process: publishes constant velocity commands for the UAV
+/// and UGVs 1 and 2 at every step, as a lockstep agent named "commander".
+class Commander {
+ public:
+  Commander(int domain, bool lockstep) {
+    thread_ = std::thread([this, domain, lockstep] { run(domain, lockstep); });
+  }
+  ~Commander() {
+    stop_.request();
+    thread_.join();
+  }
+  std::uint64_t steps() const { return steps_.load(); }
+
+ private:
+  void run(int domain, bool lockstep) {
+    dds::CommonOptions options;
+    options.domain = domain;
+    options.name = "commander";
+    options.status_rate_hz = 0.0;
+    options.time_mode = lockstep ? "lockstep" : "realtime";
+    dds::Participant participant(dds::ParticipantOptions{domain, "", "", "commander"});
+    if (lockstep) {
+      participant.set_endpoint_profile_suffix("_lockstep");
+    }
+    dds::AgentContext ctx("commander", "controller", participant, stop_, options);
+    dds::StepDriver driver(ctx, 100.0);
+    dds::Writer<coop::UavVelocityCommand> uav(participant, dds::topics::kUavVelocityCmd);
+    dds::Writer<coop::UgvVelocityCommand> ugv(participant, dds::topics::kUgvVelocityCmd);
+    driver.output(uav);
+    driver.output(ugv);
+    coop::UavVelocityCommand u;
+    coop::UgvVelocityCommand g;
+    driver.run([&](double t) {
+      u.header().sim_time_s(t);
+      u.velocity_m_s().x(kUavVx);
+      u.velocity_m_s().y(kUavVy);
+      u.velocity_m_s().z(kUavVz);
+      uav.write(u);
+      for (std::uint32_t id : {1u, 2u}) {
+        g.header().sim_time_s(t);
+        g.robot_id(id);
+        g.velocity_m_s().x(kUgvV);
+        g.velocity_m_s().y(0.0);
+        ugv.write(g);
+      }
+      steps_.fetch_add(1);
+    });
+  }
+
+  runtime::StopFlag stop_;
+  std::atomic<std::uint64_t> steps_{0};
+  std::thread thread_;
+};
+
+struct TruthLine {
+  double t = 0.0;
+  double x = 0.0, y = 0.0, z = 0.0;
+  std::map<unsigned, std::pair<double, double>> ugvs;  ///< feature point
+};
+
+TruthLine parse_line(const std::string& line) {
+  std::istringstream in(line);
+  TruthLine l;
+  double q[4];
+  in >> l.t >> l.x >> l.y >> l.z >> q[0] >> q[1] >> q[2] >> q[3];
+  unsigned id = 0;
+  double x = 0.0, y = 0.0, heading = 0.0;
+  while (in >> id >> x >> y >> heading) {
+    l.ugvs[id] = {x, y};
+  }
+  return l;
+}
+
+std::vector<TruthLine> parse(const std::string& text) {
+  std::vector<TruthLine> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    lines.push_back(parse_line(line));
+  }
+  return lines;
+}
+
+struct TeamRun {
+  std::string truth;
+  std::string logs;  ///< every agent's output, for failure messages
+};
+
+/// One lockstep run: coop_sim, coop_uav, coop_ugv x 2, truth_dump and the commander.
+TeamRun run_lockstep_team(const std::string& scenario, bool ideal, const std::string& tag) {
+  const int domain = unique_domain();
+  const std::string d = std::to_string(domain);
+  const std::string out = "/tmp/coop-robots-truth-" + tag + "-" + std::to_string(getpid());
+  const std::vector<std::string> lockstep = {
+      "--domain", d, "--time-mode", "lockstep", "--lockstep-after", "commander"};
+  const auto agent = [&](std::vector<std::string> argv) {
+    argv.insert(argv.end(), lockstep.begin(), lockstep.end());
+    if (ideal) {
+      argv.push_back("--ideal-kinematics");
+    }
+    return argv;
+  };
+  TeamRun run;
+  std::string agent_logs;
+  Commander commander(domain, true);
+  Process recorder({bin("tests/integration/truth_dump"), "--domain", d, "--time-mode", "lockstep",
+                    "--out", out, "--name", "truth_dump"});
+  Process uav(agent({bin("agents/uav/coop_uav")}));
+  Process ugv1(agent({bin("agents/ugv/coop_ugv"), "--id", "1", "--x", "0.5", "--y", "0"}));
+  Process ugv2(agent(
+      {bin("agents/ugv/coop_ugv"), "--id", "2", "--x", "-0.5", "--y", "0.3", "--heading", "1.0"}));
+  Process sim({bin("sim/app/coop_sim"), "--domain", d, "--time-mode", "lockstep", "--scenario",
+               scenario, "--duration", "3", "--lockstep-agents",
+               "commander,uav,ugv_1,ugv_2,truth_dump"});
+  EXPECT_EQ(sim.wait(90s).value_or(-1), 0) << sim.stdout_text() << sim.stderr_text();
+  for (Process* p : {&uav, &ugv1, &ugv2, &recorder}) {
+    p->signal(SIGTERM);
+  }
+  for (Process* p : {&uav, &ugv1, &ugv2, &recorder}) {
+    EXPECT_EQ(p->wait(5s).value_or(-1), 0) << p->stdout_text() << p->stderr_text();
+    agent_logs += p->stdout_text() + p->stderr_text();
+  }
+  run.logs = agent_logs + sim.stdout_text();
+  EXPECT_EQ(run.logs.find("lockstep tick"), std::string::npos) << "a lockstep wait timed out:\n"
+                                                               << run.logs;
+  EXPECT_EQ(agent_logs.find("rejected"), std::string::npos) << agent_logs;
+  run.truth = read(out);
+  std::remove(out.c_str());
+  return run;
+}
+
+TEST(RobotAgents, DynamicLockstepTeamRunsAreBitIdentical) {
+  const std::string scenario = write_file("dynamic", kDynamic);
+  const TeamRun a = run_lockstep_team(scenario, false, "dyn-a");
+  const TeamRun b = run_lockstep_team(scenario, false, "dyn-b");
+  ASSERT_EQ(std::count(a.truth.begin(), a.truth.end(), '\n'), 300) << a.logs;
+  EXPECT_EQ(a.truth, b.truth);
+  // The agents flew and drove: the UAV at the commanded velocity (after its start-up lag), UGV
+  // 1 toward the cylinder (its avoidance keeps it off), UGV 2 straight.
+  const std::vector<TruthLine> lines = parse(a.truth);
+  const TruthLine& first = lines.front();
+  const TruthLine& last = lines.back();
+  const double T = last.t - first.t;
+  std::printf(
+      "[dynamic lockstep] %.2f s: UAV moved (%.3f, %.3f, %.3f) m for v_A T = (%.3f, "
+      "%.3f, %.3f) m; UGV 1 x +%.3f m, UGV 2 x +%.3f m\n",
+      T, last.x - first.x, last.y - first.y, last.z - first.z, kUavVx * T, kUavVy * T, kUavVz * T,
+      last.ugvs.at(1).first - first.ugvs.at(1).first,
+      last.ugvs.at(2).first - first.ugvs.at(2).first);
+  EXPECT_NEAR(last.x - first.x, kUavVx * T, 0.15);
+  EXPECT_NEAR(last.y - first.y, kUavVy * T, 0.15);
+  EXPECT_NEAR(last.z - first.z, kUavVz * T, 0.1);
+  EXPECT_NEAR(last.ugvs.at(2).first - first.ugvs.at(2).first, kUgvV * T, 0.05);
+  EXPECT_GT(last.ugvs.at(1).first - first.ugvs.at(1).first, 0.1);
+  EXPECT_NE(a.logs.find("contacts 0"), std::string::npos) << a.logs;
+}
+
+TEST(RobotAgents, IdealKinematicsLockstepTeamRunsAreBitIdenticalAndForwardTheCommands) {
+  const std::string scenario = write_file("ideal", kIdeal);
+  const TeamRun a = run_lockstep_team(scenario, true, "ideal-a");
+  const TeamRun b = run_lockstep_team(scenario, true, "ideal-b");
+  ASSERT_EQ(std::count(a.truth.begin(), a.truth.end(), '\n'), 300) << a.logs;
+  EXPECT_EQ(a.truth, b.truth);
+  // Ideal kinematics: the UAV integrates v_A exactly from the tick after the first command; UGV
+  // 2's feature point integrates v_G exactly (no obstacle near it).
+  const std::vector<TruthLine> lines = parse(a.truth);
+  const TruthLine& mid = lines[100];
+  const TruthLine& last = lines.back();
+  const double T = last.t - mid.t;
+  EXPECT_NEAR(last.x - mid.x, kUavVx * T, 1e-9);
+  EXPECT_NEAR(last.y - mid.y, kUavVy * T, 1e-9);
+  EXPECT_NEAR(last.z - mid.z, kUavVz * T, 1e-9);
+  EXPECT_NEAR(last.ugvs.at(2).first - mid.ugvs.at(2).first, kUgvV * T, 1e-9);
+  EXPECT_NEAR(last.ugvs.at(2).second - mid.ugvs.at(2).second, 0.0, 1e-9);
+}
+
+TEST(RobotAgents, RealtimeWithoutCommandsTheUavHoversAndTheUgvsStop) {
+  const std::string scenario = write_file("realtime", kDynamic);
+  const int domain = unique_domain();
+  const std::string d = std::to_string(domain);
+  dds::Participant participant(dds::ParticipantOptions{domain, "", "", "observer"});
+  std::mutex mutex;
+  std::map<std::string, coop::AgentStatus> status;
+  double min_z = 1e9;
+  double max_z = -1e9;
+  double max_ugv_speed = 0.0;
+  dds::Reader<coop::AgentStatus> status_reader(
+      participant, dds::topics::kAgentStatus,
+      [&](const coop::AgentStatus& s, const eprosima::fastdds::dds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        status[s.agent().to_string()] = s;
+      });
+  dds::Reader<coop::GroundTruth> truth_reader(
+      participant, dds::topics::kGroundTruth,
+      [&](const coop::GroundTruth& g, const eprosima::fastdds::dds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (g.header().sim_time_s() > 1.0) {
+          min_z = std::min(min_z, g.uav().position_m().z());
+          max_z = std::max(max_z, g.uav().position_m().z());
+          for (const auto& u : g.ugvs()) {
+            max_ugv_speed = std::max(max_ugv_speed, std::abs(u.linear_speed_m_s()));
+          }
+        }
+      });
+  Process uav({bin("agents/uav/coop_uav"), "--domain", d, "--status-rate", "10"});
+  Process ugv({bin("agents/ugv/coop_ugv"), "--domain", d, "--id", "1", "--status-rate", "10"});
+  Process sim({bin("sim/app/coop_sim"), "--domain", d, "--scenario", scenario, "--duration", "4"});
+  EXPECT_EQ(sim.wait(30s).value_or(-1), 0) << sim.stdout_text() << sim.stderr_text();
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    ASSERT_EQ(status.count("uav"), 1u) << uav.stdout_text();
+    ASSERT_EQ(status.count("ugv_1"), 1u) << ugv.stdout_text();
+    EXPECT_EQ(status["uav"].state(), coop::AGENT_SAFE);
+    EXPECT_EQ(status["uav"].detail().to_string(), "no velocity command yet: hovering");
+    EXPECT_EQ(status["ugv_1"].state(), coop::AGENT_SAFE);
+    EXPECT_EQ(status["ugv_1"].robot_id(), 1u);
+    EXPECT_EQ(status["ugv_1"].detail().to_string(), "no velocity command yet: stopped");
+    EXPECT_GT(min_z, 1.4);
+    EXPECT_LT(max_z, 1.6);
+    EXPECT_EQ(max_ugv_speed, 0.0);
+  }
+  for (Process* p : {&uav, &ugv}) {
+    p->signal(SIGINT);
+    EXPECT_EQ(p->wait(2s).value_or(-1), 0) << p->stdout_text() << p->stderr_text();
+  }
+  // The UAV agent, not the simulator's fail-safe, held it: the sim saw fresh rotor commands.
+  EXPECT_NE(sim.stdout_text().find("UAV stale events 0"), std::string::npos) << sim.stdout_text();
+}
+
+TEST(RobotAgents, RealtimeTeamTracksTheCommands) {
+  const std::string scenario = write_file("realtime-cmd", kDynamic);
+  const int domain = unique_domain();
+  const std::string d = std::to_string(domain);
+  dds::Participant participant(dds::ParticipantOptions{domain, "", "", "observer"});
+  std::mutex mutex;
+  coop::GroundTruth last;
+  std::map<std::string, coop::AgentStatus> status;
+  dds::Reader<coop::GroundTruth> truth_reader(
+      participant, dds::topics::kGroundTruth,
+      [&](const coop::GroundTruth& g, const eprosima::fastdds::dds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        last = g;
+      });
+  dds::Reader<coop::AgentStatus> status_reader(
+      participant, dds::topics::kAgentStatus,
+      [&](const coop::AgentStatus& s, const eprosima::fastdds::dds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        status[s.agent().to_string()] = s;
+      });
+  Commander commander(domain, false);
+  Process uav({bin("agents/uav/coop_uav"), "--domain", d, "--status-rate", "10"});
+  Process ugv({bin("agents/ugv/coop_ugv"), "--domain", d, "--id", "2", "--x", "-0.5", "--y", "0.3",
+               "--heading", "1.0", "--status-rate", "10"});
+  Process sim({bin("sim/app/coop_sim"), "--domain", d, "--scenario", scenario, "--duration", "5"});
+  EXPECT_EQ(sim.wait(30s).value_or(-1), 0) << sim.stdout_text() << sim.stderr_text();
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    const auto& v = last.uav().velocity_m_s();
+    std::printf(
+        "[realtime] at %.2f s: UAV velocity (%.3f, %.3f, %.3f) m/s for (%.2f, %.2f, "
+        "%.2f); UGV 2 speed %.3f m/s for %.2f\n",
+        last.header().sim_time_s(), v.x(), v.y(), v.z(), kUavVx, kUavVy, kUavVz,
+        last.ugvs().size() > 1 ? last.ugvs()[1].linear_speed_m_s() : -1.0, kUgvV);
+    EXPECT_NEAR(v.x(), kUavVx, 0.1);
+    EXPECT_NEAR(v.y(), kUavVy, 0.1);
+    EXPECT_NEAR(v.z(), kUavVz, 0.1);
+    ASSERT_EQ(last.ugvs().size(), 2u);
+    EXPECT_NEAR(last.ugvs()[1].linear_speed_m_s(), kUgvV, 0.01);
+    EXPECT_EQ(last.ugvs()[0].linear_speed_m_s(), 0.0);  // no agent for UGV 1: the sim stops it
+    EXPECT_EQ(status["uav"].state(), coop::AGENT_RUNNING) << status["uav"].detail().to_string();
+    EXPECT_EQ(status["ugv_2"].state(), coop::AGENT_RUNNING) << status["ugv_2"].detail().to_string();
+    EXPECT_EQ(status["uav"].rejected_inputs(), 0u);
+    EXPECT_EQ(status["ugv_2"].rejected_inputs(), 0u);
+  }
+  for (Process* p : {&uav, &ugv}) {
+    p->signal(SIGTERM);
+    EXPECT_EQ(p->wait(2s).value_or(-1), 0) << p->stdout_text() << p->stderr_text();
+  }
+}
+
+TEST(RobotAgents, UgvWithoutIdFailsAtStartUp) {
+  Process ugv({bin("agents/ugv/coop_ugv"), "--domain", std::to_string(unique_domain())});
+  EXPECT_EQ(ugv.wait(10s).value_or(-1), 1);
+  EXPECT_NE(ugv.stderr_text().find("--id I is required"), std::string::npos) << ugv.stderr_text();
+  Process bad({bin("agents/ugv/coop_ugv"), "--domain", std::to_string(unique_domain()), "--id", "1",
+               "--oa-policy", "zigzag"});
+  EXPECT_EQ(bad.wait(10s).value_or(-1), 1);
+  EXPECT_NE(bad.stderr_text().find("known: none, radial, radial_tangential"), std::string::npos)
+      << bad.stderr_text();
+}
+
+}  // namespace
+}  // namespace coop::testing

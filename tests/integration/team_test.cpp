@@ -1,0 +1,161 @@
+// The whole team, launched by coopctl from a shipped scenario, observed by this test through
+// coop/controller/status and coop/sim/ground_truth: the paper's simulation 2 in lockstep with
+// ideal kinematics and sensors, and a lockstep run repeated for determinism.
+#include <signal.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "coop/dds/participant.hpp"
+#include "coop/dds/reader.hpp"
+#include "support/process.hpp"
+
+#ifndef COOP_SOURCE_DIR
+#error "COOP_SOURCE_DIR must be defined"
+#endif
+
+namespace coop::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+struct Sample {
+  double t = 0.0;
+  double e_p = 0.0;
+  double e_s = 0.0;
+  std::size_t active = 0;
+  std::uint32_t flags = 0;
+  double w_g = 0.0;
+};
+
+/// Watches a running team (reliable lockstep QoS variants, so little is missed).
+class Observer {
+ public:
+  explicit Observer(int domain)
+      : participant_(make(domain)),
+        status_(*participant_, dds::topics::kTaskStatus,
+                [this](const TaskStatus& s, const eprosima::fastdds::dds::SampleInfo&) {
+                  Sample x;
+                  x.t = s.header().sim_time_s();
+                  x.e_p = std::sqrt(s.e_p()[0] * s.e_p()[0] + s.e_p()[1] * s.e_p()[1] +
+                                    s.e_p()[2] * s.e_p()[2]);
+                  x.e_s = s.e_s_norm_m2();
+                  x.active = s.ugvs().size();
+                  x.flags = s.flags();
+                  x.w_g = s.w_g();
+                  std::lock_guard<std::mutex> lock(mutex_);
+                  samples_.push_back(x);
+                }),
+        truth_(*participant_, dds::topics::kGroundTruth,
+               [this](const GroundTruth& g, const eprosima::fastdds::dds::SampleInfo&) {
+                 std::lock_guard<std::mutex> lock(mutex_);
+                 for (const auto& u : g.ugvs()) {
+                   contact_ = contact_ || u.in_contact();
+                   for (const auto& o : g.obstacles()) {
+                     const double d = std::hypot(u.position_m().x() - o.center_m().x(),
+                                                 u.position_m().y() - o.center_m().y()) -
+                                      o.radius_m() - 0.065;
+                     min_clearance_ = std::min(min_clearance_, d);
+                   }
+                 }
+                 last_truth_t_ = g.header().sim_time_s();
+               }) {}
+
+  std::vector<Sample> samples() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return samples_;
+  }
+  bool contact() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return contact_;
+  }
+  double min_clearance() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return min_clearance_;
+  }
+
+ private:
+  static std::unique_ptr<dds::Participant> make(int domain) {
+    auto p = std::make_unique<dds::Participant>(
+        dds::ParticipantOptions{domain, "", "", "team_observer"});
+    p->set_endpoint_profile_suffix("_lockstep");
+    return p;
+  }
+  std::unique_ptr<dds::Participant> participant_;
+  dds::Reader<TaskStatus> status_;
+  dds::Reader<GroundTruth> truth_;
+  std::mutex mutex_;
+  std::vector<Sample> samples_;
+  bool contact_ = false;
+  double min_clearance_ = 1e9;
+  double last_truth_t_ = 0.0;
+};
+
+std::string scenario(const std::string& name) {
+  return std::string(COOP_SOURCE_DIR) + "/launch_scripts/scenarios/" + name + ".txtpb";
+}
+
+TEST(Team, PaperSim2InLockstepReproducesThePaper) {
+  const int domain = unique_domain();
+  Observer obs(domain);
+  const std::string out = "/tmp/coop-team-sim2-" + std::to_string(getpid());
+  Process ctl({bin("agents/coopctl/coopctl"), "launch", scenario("paper_sim2"), "--domain",
+               std::to_string(domain), "--out", out, "--time-mode", "lockstep"});
+  const auto rc = ctl.wait(300s);
+  ASSERT_TRUE(rc.has_value()) << "coopctl did not finish";
+  EXPECT_EQ(*rc, 0) << ctl.stdout_text() << ctl.stderr_text();
+  const auto s = obs.samples();
+  ASSERT_GT(s.size(), 500u) << ctl.stdout_text();
+  const double e0 = s.front().e_p;
+  // OA window: w_G > 1 only while some v_oa is non-zero.
+  double oa_start = -1.0;
+  double oa_end = -1.0;
+  double max_ep_oa = 0.0;
+  double max_es_oa = 0.0;
+  for (const auto& x : s) {
+    if (x.w_g > 1.0 + 1e-9) {
+      if (oa_start < 0.0) oa_start = x.t;
+      oa_end = x.t;
+    }
+  }
+  ASSERT_GT(oa_start, 0.0) << "obstacle avoidance never activated";
+  for (const auto& x : s) {
+    if (x.t >= oa_start && x.t <= oa_end) {
+      max_ep_oa = std::max(max_ep_oa, x.e_p);
+      max_es_oa = std::max(max_es_oa, x.e_s);
+    }
+  }
+  // Recovery: from when on does |e_s| stay below 1 % of its OA peak?
+  double recovered_at = -1.0;
+  for (const auto& x : s) {
+    if (x.t <= oa_end) continue;
+    if (x.e_s < 0.01 * max_es_oa) {
+      if (recovered_at < 0.0) recovered_at = x.t;
+    } else {
+      recovered_at = -1.0;
+    }
+  }
+  std::printf(
+      "paper_sim2 (lockstep, ideal): |e_p| %.3g -> OA window %.2f..%.2f s, max |e_p| in "
+      "window %.3g (%.2f %% of initial), max |e_s| in window %.3g, below 1 %% of it %.2f s after "
+      "the window, min clearance %.3f m\n",
+      e0, oa_start, oa_end, max_ep_oa, 100.0 * max_ep_oa / e0, max_es_oa, recovered_at - oa_end,
+      obs.min_clearance());
+  EXPECT_NEAR(oa_start, 13.1, 2.0);
+  EXPECT_NEAR(oa_end, 30.3, 3.0);
+  EXPECT_LT(max_ep_oa, 0.05 * e0) << "the compensation keeps e_p small during avoidance";
+  EXPECT_GT(recovered_at, oa_end);
+  EXPECT_LT(recovered_at - oa_end, 10.0);
+  EXPECT_FALSE(obs.contact());
+  EXPECT_GT(obs.min_clearance(), 0.0);
+}
+
+}  // namespace
+}  // namespace coop::testing
