@@ -113,7 +113,13 @@ TEST(Team, PaperSim2InLockstepReproducesThePaper) {
   EXPECT_EQ(*rc, 0) << ctl.stdout_text() << ctl.stderr_text();
   const auto s = obs.samples();
   ASSERT_GT(s.size(), 500u) << ctl.stdout_text();
-  const double e0 = s.front().e_p;
+  // The first cycles are safe holds until the localizer has confirmed every identity.
+  const auto first =
+      std::find_if(s.begin(), s.end(), [](const Sample& x) { return x.active == 4; });
+  ASSERT_NE(first, s.end()) << "the task never ran over the 4 UGVs";
+  EXPECT_LT(first->t, 2.0) << "identities confirmed within 2 s";
+  const double e0 = first->e_p;
+  EXPECT_NEAR(e0, 0.214, 0.01) << "control.md section 13: initial |e_p| of sim 2";
   // OA window: w_G > 1 only while some v_oa is non-zero.
   double oa_start = -1.0;
   double oa_end = -1.0;
