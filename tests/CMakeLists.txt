@@ -25,6 +25,11 @@ function(coop_add_benchmark name)
   set_tests_properties(${name} PROPERTIES LABELS bench)
 endfunction()
 
+# Shared test support: heap-allocation counting for the no-allocation tests.
+add_library(coop_test_alloc_counter STATIC support/alloc_counter.cpp)
+target_include_directories(coop_test_alloc_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+coop_project_target(coop_test_alloc_counter)
+
 add_subdirectory(unit)
 if(COOP_BUILD_BENCHMARKS)
   add_subdirectory(bench)

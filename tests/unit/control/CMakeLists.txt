@@ -10,4 +10,4 @@ coop_add_unit_test(coop_control_test
   LIBS coop_control)
 
 # Its own binary: it replaces the global operator new to count allocations in control_step().
-coop_add_unit_test(coop_control_no_alloc_test SOURCES no_alloc_test.cpp LIBS coop_control)
+coop_add_unit_test(coop_control_no_alloc_test SOURCES no_alloc_test.cpp LIBS coop_control coop_test_alloc_counter)

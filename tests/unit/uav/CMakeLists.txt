@@ -9,5 +9,5 @@ if(TARGET coop_uav_core AND TARGET coop_sim_model)
 endif()
 if(TARGET coop_uav_core)
   # Own binary: it replaces the global operator new to count allocations.
-  coop_add_unit_test(coop_uav_no_alloc_test SOURCES no_alloc_test.cpp LIBS coop_uav_core)
+  coop_add_unit_test(coop_uav_no_alloc_test SOURCES no_alloc_test.cpp LIBS coop_uav_core coop_test_alloc_counter)
 endif()

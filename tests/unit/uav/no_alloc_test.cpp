@@ -2,6 +2,8 @@
 // is replaced in this binary to count allocations.
 #include <gtest/gtest.h>
 
+#include "alloc_counter.hpp"
+
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -11,32 +13,10 @@
 
 #include "autopilot.hpp"
 
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-
-[[gnu::noinline]] void* acquire(std::size_t size) { return std::malloc(size == 0 ? 1 : size); }
-[[gnu::noinline]] void release(void* p) noexcept { std::free(p); }
-}  // namespace
-
-void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  if (void* p = acquire(size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { release(p); }
-void operator delete(void* p, std::size_t) noexcept { release(p); }
-
 namespace coop::uav {
 namespace {
 
-long allocations_during(const std::function<void()>& body) {
-  g_allocations = 0;
-  g_counting = true;
-  body();
-  g_counting = false;
-  return g_allocations.load();
-}
+using coop::testing::allocations_during;
 
 TEST(AutopilotNoAlloc, CounterSeesAllocations) {
   EXPECT_GT(allocations_during([] { std::vector<int> v(10); }), 0);

@@ -9,5 +9,5 @@ if(TARGET coop_ugv_core AND TARGET coop_sim_model)
 endif()
 if(TARGET coop_ugv_core)
   # Own binary: it replaces the global operator new to count allocations.
-  coop_add_unit_test(coop_ugv_no_alloc_test SOURCES no_alloc_test.cpp LIBS coop_ugv_core)
+  coop_add_unit_test(coop_ugv_no_alloc_test SOURCES no_alloc_test.cpp LIBS coop_ugv_core coop_test_alloc_counter)
 endif()
