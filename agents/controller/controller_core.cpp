@@ -200,8 +200,15 @@ const CycleResult* ControllerCore::cycle(double now_s) {
   r.active = input_.ugv_ids;
   r.r_world_m.assign(input_.r_world_m.begin(), input_.r_world_m.end());
   r.v_oa_m_s.assign(input_.v_oa_m_s.begin(), input_.v_oa_m_s.end());
-  input_.R_A = R_A;
-  input_.omega_A_body_rad_s = estimate_->omega_body_rad_s;
+  if (config_.virtual_level_camera) {
+    const double yaw = std::atan2(R_A(1, 0), R_A(0, 0));
+    input_.R_A = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Vector3d omega_world = R_A * estimate_->omega_body_rad_s;
+    input_.omega_A_body_rad_s = Eigen::Vector3d(0.0, 0.0, omega_world.z());
+  } else {
+    input_.R_A = R_A;
+    input_.omega_A_body_rad_s = estimate_->omega_body_rad_s;
+  }
 
   // Weighting gain: Scheme 2a uses the broadcast; without a fresh one, the conservative choice
   // is to let the UAV take the primary task (Scheme 1).

@@ -57,6 +57,11 @@ struct ControllerCoreConfig {
   double command_valid_for_s = 0.2;     ///< validity stamped on every command
   double max_uav_speed_m_s = 1.0;       ///< commands are scaled down to this (flag saturated)
   double max_ugv_speed_m_s = 0.4;
+  /// Run the task in a virtual level camera: the features are those a camera with the UAV's
+  /// yaw but no roll/pitch would see (the relative positions are attitude-free already), and
+  /// only the yaw rate enters J_omega. An underactuated quadrotor must tilt to accelerate; with
+  /// the real tilted camera that tilt itself moves the image and closes a destabilizing loop.
+  bool virtual_level_camera = true;
   control::ControllerParams control;  ///< camera extrinsics, guards, damping, capacity
 };
 

@@ -166,8 +166,14 @@ int main(int argc, char** argv) {
                        &config.alive_timeout_s);
   runner.options().add("command-valid-for", "validity stamped on commands, s",
                        &config.command_valid_for_s);
+  bool real_camera = false;
+  runner.options().add_flag("tilted-camera",
+                            "run the task in the real (tilted) camera frame instead of the "
+                            "virtual level camera",
+                            &real_camera);
   return runner.run(argc, argv, [&](coop::dds::AgentContext& ctx) {
     config.team_ids = parse_ids(ugv_ids);
+    config.virtual_level_camera = !real_camera;
     config.control.capacity = config.team_ids.size();
     coop::control::Mission mission;
     if (!scenario_path.empty()) {

@@ -138,10 +138,10 @@ SimNode::SimNode(dds::AgentContext& ctx, const WorldConfig& config, const SimNod
           pending_.wheels[c.robot_id] = c;
         });
   }
-  if (rotor_reader_) rotor_reader_->set_mark_table(&marks_);
-  if (wheel_reader_) wheel_reader_->set_mark_table(&marks_);
-  if (uav_velocity_reader_) uav_velocity_reader_->set_mark_table(&marks_);
-  if (ugv_velocity_reader_) ugv_velocity_reader_->set_mark_table(&marks_);
+  if (rotor_reader_) rotor_reader_->set_mark_table(marks_);
+  if (wheel_reader_) wheel_reader_->set_mark_table(marks_);
+  if (uav_velocity_reader_) uav_velocity_reader_->set_mark_table(marks_);
+  if (ugv_velocity_reader_) ugv_velocity_reader_->set_mark_table(marks_);
 
   if (ctx.lockstep()) {
     done_reader_ = std::make_unique<dds::Reader<coop::StepDone>>(
@@ -459,8 +459,8 @@ int SimNode::run_lockstep() {
     }
     std::vector<runtime::Mark> missing;
     if (!ctx_.stop_requested() &&
-        !marks_.wait(previous_marks, relevant_commands, std::chrono::steady_clock::now() + timeout,
-                     ctx_.stop_flag(), &missing)) {
+        !marks_->wait(previous_marks, relevant_commands, std::chrono::steady_clock::now() + timeout,
+                      ctx_.stop_flag(), &missing)) {
       ++lockstep_timeouts_;
       spdlog::warn("lockstep tick {}: {} command sample(s) never arrived", tick_, missing.size());
     }

@@ -69,7 +69,7 @@ class SimNode {
   PendingCommands pending_;
   std::set<std::string> rejected_kinds_logged_;
 
-  runtime::MarkTable marks_;
+  std::shared_ptr<runtime::MarkTable> marks_ = std::make_shared<runtime::MarkTable>();
   std::mutex done_mutex_;
   std::condition_variable done_cv_;
   std::map<std::string, std::map<std::uint64_t, std::vector<runtime::Mark>>> done_;

@@ -211,7 +211,7 @@ void StepDriver::run_lockstep(const std::function<void(double)>& step) {
                           std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                               std::chrono::duration<double>(ctx_.options().lockstep_timeout_s));
     std::vector<runtime::Mark> missing;
-    if (!marks_.wait(required, relevant, deadline, ctx_.stop_flag(), &missing)) {
+    if (!marks_->wait(required, relevant, deadline, ctx_.stop_flag(), &missing)) {
       if (ctx_.stop_requested()) {
         break;
       }

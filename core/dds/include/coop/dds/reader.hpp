@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -130,8 +131,11 @@ class Reader {
   }
 
   /// After each sample has been handed to the callback, records (topic, sender, seq) in `table`
-  /// (lockstep: the driver waits on these marks). Set before samples can arrive.
-  void set_mark_table(runtime::MarkTable* table) { marks_ = table; }
+  /// (lockstep: the driver waits on these marks). Shared ownership: a callback in flight keeps
+  /// the table alive even if its owner is destroyed before this reader.
+  void set_mark_table(std::shared_ptr<runtime::MarkTable> table) {
+    std::atomic_store(&marks_, std::move(table));
+  }
 
   /// Called (on a Fast DDS thread) when a matched writer becomes alive or not alive.
   void on_liveliness(std::function<void(const LivelinessEvent&)> fn) {
@@ -152,9 +156,8 @@ class Reader {
       if (info.valid_data) {
         ++received_;
         callback_(scratch_, info);
-        if (marks_ != nullptr) {
-          marks_->note(topic_name_, scratch_.header().sender().to_string(),
-                       scratch_.header().seq());
+        if (const auto marks = std::atomic_load(&marks_)) {
+          marks->note(topic_name_, scratch_.header().sender().to_string(), scratch_.header().seq());
         }
       }
     }
@@ -165,7 +168,7 @@ class Reader {
   std::string topic_name_;
   detail::ReaderListenerBase listener_;
   Callback callback_;
-  runtime::MarkTable* marks_ = nullptr;
+  std::shared_ptr<runtime::MarkTable> marks_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   T scratch_;
   std::atomic<std::uint64_t> received_{0};

@@ -52,7 +52,7 @@ class StepDriver {
   /// Registers a callback reader as an input: lockstep waits for its marked samples.
   template <class T>
   void input(Reader<T>& reader) {
-    reader.set_mark_table(&marks_);
+    reader.set_mark_table(marks_);
     input_topics_.insert(std::string(reader.info().name));
   }
   /// Registers a writer as an output: its sequence number goes into StepDone.
@@ -93,7 +93,7 @@ class StepDriver {
   double period_s_;
   bool lockstep_;
   std::vector<std::string> after_;
-  runtime::MarkTable marks_;
+  std::shared_ptr<runtime::MarkTable> marks_ = std::make_shared<runtime::MarkTable>();
   std::set<std::string> input_topics_;
   std::vector<Output> outputs_;
 
