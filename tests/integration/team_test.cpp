@@ -7,6 +7,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -98,6 +101,21 @@ class Observer {
   double last_truth_t_ = 0.0;
 };
 
+/// The pid of the coop process started with `--name NAME --domain DOMAIN`, or -1.
+pid_t find_agent(const std::string& name, int domain) {
+  const std::string want = std::string("--name") + '\0' + name + '\0' + "--domain" + '\0' +
+                           std::to_string(domain) + '\0';
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string pid = entry.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(entry.path() / "cmdline", std::ios::binary);
+    const std::string cmdline((std::istreambuf_iterator<char>(in)),
+                              std::istreambuf_iterator<char>());
+    if (cmdline.find(want) != std::string::npos) return static_cast<pid_t>(std::stol(pid));
+  }
+  return -1;
+}
+
 std::string scenario(const std::string& name) {
   return std::string(COOP_SOURCE_DIR) + "/launch_scripts/scenarios/" + name + ".txtpb";
 }
@@ -161,6 +179,53 @@ TEST(Team, PaperSim2InLockstepReproducesThePaper) {
   EXPECT_LT(recovered_at - oa_end, 10.0);
   EXPECT_FALSE(obs.contact());
   EXPECT_GT(obs.min_clearance(), 0.0);
+}
+
+TEST(Team, KilledUgvLeavesTheActiveSetAndThePrimaryTaskReconvergesWithNMinusOne) {
+  const int domain = unique_domain();
+  Observer obs(domain);
+  const std::string out = "/tmp/coop-team-kill-" + std::to_string(getpid());
+  Process ctl({bin("agents/coopctl/coopctl"), "launch", scenario("paper_sim1_scheme2"), "--domain",
+               std::to_string(domain), "--out", out, "--duration", "20"});
+  // Wait until the task runs over the 4 UGVs at some sim time, then kill -9 UGV 4's agent.
+  const auto deadline = std::chrono::steady_clock::now() + 120s;
+  double kill_t = -1.0;
+  while (std::chrono::steady_clock::now() < deadline && kill_t < 0.0) {
+    const auto s = obs.samples();
+    if (!s.empty() && s.back().active == 4 && s.back().t > 4.0) {
+      kill_t = s.back().t;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_GT(kill_t, 0.0) << ctl.stdout_text();
+  const pid_t victim = find_agent("ugv_4", domain);
+  ASSERT_GT(victim, 0) << "no ugv_4 process";
+  ASSERT_EQ(::kill(victim, SIGKILL), 0);
+  const auto rc = ctl.wait(300s);
+  ASSERT_TRUE(rc.has_value());
+  EXPECT_EQ(*rc, 0) << ctl.stdout_text() << ctl.stderr_text();
+  const auto s = obs.samples();
+  // The controller dropped UGV 4 (its v_oa stopped) and kept the task running with N = 3 ...
+  double drop_t = -1.0;
+  for (const auto& x : s) {
+    if (x.t > kill_t && x.active == 3 && drop_t < 0.0) drop_t = x.t;
+  }
+  ASSERT_GT(drop_t, 0.0) << "UGV 4 never left the active set";
+  // ... or with N = 4 again once coopctl's restart brought it back; either way the primary task
+  // converges: the error at the end is far below its value when the team changed.
+  double e_at_drop = 0.0;
+  for (const auto& x : s) {
+    if (x.t >= drop_t && x.t < drop_t + 0.5) e_at_drop = std::max(e_at_drop, x.e_p);
+  }
+  const Sample& last = s.back();
+  std::printf(
+      "UGV 4 killed at t = %.2f s, dropped at %.2f s; |e_p| %.3g after the drop -> %.3g "
+      "at t = %.2f s with %zu UGVs\n",
+      kill_t, drop_t, e_at_drop, last.e_p, last.t, last.active);
+  EXPECT_LT(drop_t - kill_t, 3.0);
+  EXPECT_GE(last.active, 3u);
+  EXPECT_EQ(last.flags & 1u, 0u) << "no safe command at the end";
+  EXPECT_LT(last.e_p, 0.01);
 }
 
 }  // namespace
