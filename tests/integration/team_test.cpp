@@ -36,6 +36,7 @@ struct Sample {
   std::size_t active = 0;
   std::uint32_t flags = 0;
   double w_g = 0.0;
+  double v_a = 0.0;
 };
 
 /// Watches a running team (reliable lockstep QoS variants, so little is missed).
@@ -53,6 +54,9 @@ class Observer {
                   x.active = s.ugvs().size();
                   x.flags = s.flags();
                   x.w_g = s.w_g();
+                  x.v_a = std::sqrt(s.v_a_m_s().x() * s.v_a_m_s().x() +
+                                    s.v_a_m_s().y() * s.v_a_m_s().y() +
+                                    s.v_a_m_s().z() * s.v_a_m_s().z());
                   std::lock_guard<std::mutex> lock(mutex_);
                   samples_.push_back(x);
                 }),
@@ -179,6 +183,48 @@ TEST(Team, PaperSim2InLockstepReproducesThePaper) {
   EXPECT_LT(recovered_at - oa_end, 10.0);
   EXPECT_FALSE(obs.contact());
   EXPECT_GT(obs.min_clearance(), 0.0);
+}
+
+/// Runs paper_sim1 with the given scheme; returns (fitted log-slope of |e_p|, mean |v_A|).
+std::pair<double, double> run_sim1(const std::string& scenario_name) {
+  const int domain = unique_domain();
+  Observer obs(domain);
+  const std::string out = "/tmp/coop-team-" + scenario_name + "-" + std::to_string(getpid());
+  Process ctl({bin("agents/coopctl/coopctl"), "launch", scenario(scenario_name), "--domain",
+               std::to_string(domain), "--out", out});
+  const auto rc = ctl.wait(300s);
+  EXPECT_EQ(rc.value_or(-1), 0) << ctl.stdout_text() << ctl.stderr_text();
+  const auto s = obs.samples();
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, speed = 0;
+  std::size_t cycles = 0;
+  for (const auto& x : s) {
+    if (x.active != 4) continue;
+    ++cycles;
+    speed += x.v_a;
+    if (x.t > 1.0 && x.t < 8.0 && x.e_p > 0.0) {
+      n += 1;
+      sx += x.t;
+      sy += std::log(x.e_p);
+      sxx += x.t * x.t;
+      sxy += x.t * std::log(x.e_p);
+    }
+  }
+  EXPECT_GT(n, 100) << "too few task cycles observed";
+  const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  return {slope, cycles > 0 ? speed / static_cast<double>(cycles) : 0.0};
+}
+
+TEST(Team, PaperSim1ErrorDecaysAtKpInBothSchemesAndSchemeOneCostsTheUavMore) {
+  const auto [slope1, speed1] = run_sim1("paper_sim1");
+  const auto [slope2, speed2] = run_sim1("paper_sim1_scheme2");
+  std::printf(
+      "paper_sim1: log-slope of |e_p| %.4f (Scheme 1), %.4f (Scheme 2); mean |v_A| %.4f "
+      "/ %.4f m/s = %.2f\n",
+      slope1, slope2, speed1, speed2, speed1 / speed2);
+  EXPECT_NEAR(slope1, -1.0, 0.1) << "K_p = 1: within 10 %";
+  EXPECT_NEAR(slope2, -1.0, 0.1);
+  EXPECT_GT(speed1, speed2);
+  EXPECT_NEAR(speed1 / speed2, 3.38, 0.3) << "control.md section 13";
 }
 
 TEST(Team, KilledUgvLeavesTheActiveSetAndThePrimaryTaskReconvergesWithNMinusOne) {
