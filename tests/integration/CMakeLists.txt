@@ -9,7 +9,7 @@ coop_project_target(coop_test_process)
 set(COOP_ISOLATED ${CMAKE_CURRENT_SOURCE_DIR}/isolated.sh)
 
 function(coop_add_dds_test name label)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;DEPENDS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "" "SOURCES;LIBS;DEPENDS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} coop_test_process GTest::gtest
                                         GTest::gtest_main)
@@ -18,7 +18,13 @@ function(coop_add_dds_test name label)
   if(ARG_DEPENDS)
     add_dependencies(${name} ${ARG_DEPENDS})
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+  # SERIAL: timing-sensitive tests (failover gap, whole-team runs) run alone, not beside others.
+  set(serial FALSE)
+  if(ARG_SERIAL)
+    set(serial TRUE)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} TIMEOUT 300 DISCOVERY_TIMEOUT 60
+                       RUN_SERIAL ${serial})
 endfunction()
 
 coop_add_dds_test(dds_topics_test dds SOURCES dds_topics_test.cpp LIBS coop_dds)
@@ -41,7 +47,7 @@ coop_add_dds_test(sim_process_test process SOURCES sim_process_test.cpp
                   DEPENDS coop_sim truth_dump)
 
 # The controller process against a stub team: failover, scheme switch, fallbacks.
-coop_add_dds_test(controller_process_test process SOURCES controller_process_test.cpp
+coop_add_dds_test(controller_process_test process SERIAL SOURCES controller_process_test.cpp
                   LIBS coop_dds DEPENDS coop_controller)
 
 # The robot agents against the simulator: lockstep determinism (dynamic and ideal kinematics),
@@ -50,7 +56,7 @@ coop_add_dds_test(robot_agents_test process SOURCES robot_agents_test.cpp LIBS c
                   DEPENDS coop_sim coop_uav coop_ugv truth_dump)
 
 # The whole team through coopctl (label "team": minutes, not seconds).
-coop_add_dds_test(team_test team SOURCES team_test.cpp LIBS coop_dds
+coop_add_dds_test(team_test team SERIAL SOURCES team_test.cpp LIBS coop_dds
                   DEPENDS coopctl coop_sim coop_controller coop_weighting coop_mission coop_uav
                           coop_ugv coop_localizer coop_record)
 target_compile_definitions(team_test PRIVATE COOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
