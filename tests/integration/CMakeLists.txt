@@ -23,8 +23,8 @@ function(coop_add_dds_test name label)
   if(ARG_SERIAL)
     set(serial TRUE)
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} TIMEOUT 300 DISCOVERY_TIMEOUT 60
-                       RUN_SERIAL ${serial})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS ${label} TIMEOUT 300 RUN_SERIAL ${serial})
 endfunction()
 
 coop_add_dds_test(dds_topics_test dds SOURCES dds_topics_test.cpp LIBS coop_dds)
