@@ -42,7 +42,7 @@ int usage(int code) {
       "  topic list                  every topic: name, type, QoS profile, rate\n"
       "  report RUN_DIR|FILE.mcap    summary.json + PNG plots (into RUN_DIR/report)\n"
       "launch/plan options: --time-mode realtime|lockstep, --duration S, --out DIR,\n"
-      "  --domain N, --profile NAME, --log-level L, --bin-dir DIR\n",
+      "  --domain N, --profile NAME, --log-level L, --bin-dir DIR, --restart-delay S\n",
       code == 0 ? stdout : stderr);
   return code;
 }
@@ -101,7 +101,7 @@ struct LiveStatus {
 int report(const std::string& target);
 
 int launch(const std::string& scenario_path, LaunchOptions o, const std::string& out_arg,
-           bool dry_run) {
+           bool dry_run, double restart_delay_s) {
   coop::runtime::setup_logging("coopctl", spdlog::level::info);
   coop::scenario::Scenario s;
   try {
@@ -185,7 +185,9 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
                                               a.header().wall_time_ns()};
       });
 
-  coop::coopctl::Supervisor sup((run_dir / "logs").string());
+  coop::coopctl::Supervisor sup(
+      (run_dir / "logs").string(), 5,
+      std::chrono::milliseconds(static_cast<long>(std::max(0.0, restart_delay_s) * 1000.0)));
   int rc = 0;
   try {
     for (const auto& p : plan) {
@@ -325,6 +327,8 @@ int main(int argc, char** argv) {
     parser.add("profile", "participant profile", &o.profile);
     parser.add("log-level", "agents' log level", &o.log_level);
     parser.add("bin-dir", "build tree with the executables", &o.bin_dir);
+    double restart_delay_s = 1.0;
+    parser.add("restart-delay", "wait before restarting a role that died, s", &restart_delay_s);
     try {
       if (!parser.parse(argc - 1, argv + 1)) {
         std::fputs(parser.usage().c_str(), stdout);
@@ -338,7 +342,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "coopctl %s: exactly one SCENARIO file expected\n", cmd.c_str());
       return 2;
     }
-    return launch(parser.positional()[0], o, out, cmd == "plan");
+    return launch(parser.positional()[0], o, out, cmd == "plan", restart_delay_s);
   }
   std::fprintf(stderr, "coopctl: unknown command '%s'\n", cmd.c_str());
   return usage(2);

@@ -12,8 +12,9 @@
 
 namespace coop::coopctl {
 
-Supervisor::Supervisor(std::string log_dir, int max_restarts)
-    : log_dir_(std::move(log_dir)), max_restarts_(max_restarts) {}
+Supervisor::Supervisor(std::string log_dir, int max_restarts,
+                       std::chrono::milliseconds restart_delay)
+    : log_dir_(std::move(log_dir)), max_restarts_(max_restarts), restart_delay_(restart_delay) {}
 
 Supervisor::~Supervisor() { stop_all(std::chrono::milliseconds(2000)); }
 
@@ -69,7 +70,14 @@ void Supervisor::start(const ProcessSpec& spec) {
 
 std::vector<ExitEvent> Supervisor::poll() {
   std::vector<ExitEvent> events;
+  const auto now = std::chrono::steady_clock::now();
   for (auto& [name, c] : children_) {
+    if (c.restart_pending && now >= c.restart_at) {
+      c.restart_pending = false;
+      c.pid = spawn(c.spec);
+      c.running = true;
+      continue;
+    }
     if (!c.running) {
       continue;
     }
@@ -83,8 +91,13 @@ std::vector<ExitEvent> Supervisor::poll() {
     e.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     if (c.spec.restart && e.code != 0 && c.restarts < max_restarts_) {
       ++c.restarts;
-      c.pid = spawn(c.spec);
-      c.running = true;
+      if (restart_delay_.count() <= 0) {
+        c.pid = spawn(c.spec);
+        c.running = true;
+      } else {
+        c.restart_pending = true;
+        c.restart_at = now + restart_delay_;
+      }
       e.restarted = true;
     }
     events.push_back(e);
@@ -94,6 +107,9 @@ std::vector<ExitEvent> Supervisor::poll() {
 
 std::map<std::string, int> Supervisor::stop_all(std::chrono::milliseconds grace) {
   std::map<std::string, int> codes;
+  for (auto& [name, c] : children_) {
+    c.restart_pending = false;
+  }
   for (auto& [name, c] : children_) {
     if (c.running) {
       ::kill(c.pid, SIGTERM);

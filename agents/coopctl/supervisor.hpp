@@ -17,13 +17,16 @@ namespace coop::coopctl {
 
 struct ExitEvent {
   std::string name;
-  int code = 0;  ///< exit code, or 128 + signal
-  bool restarted = false;
+  int code = 0;            ///< exit code, or 128 + signal
+  bool restarted = false;  ///< a restart is scheduled (after the restart delay)
 };
 
 class Supervisor {
  public:
-  explicit Supervisor(std::string log_dir, int max_restarts = 5);
+  /// @param restart_delay how long after an unexpected exit a restart happens (a crash loop
+  ///        then costs little, and peers see the absence, e.g. a controller drops the UGV).
+  explicit Supervisor(std::string log_dir, int max_restarts = 5,
+                      std::chrono::milliseconds restart_delay = std::chrono::milliseconds(0));
   ~Supervisor();
   Supervisor(const Supervisor&) = delete;
   Supervisor& operator=(const Supervisor&) = delete;
@@ -51,11 +54,14 @@ class Supervisor {
     pid_t pid = -1;
     int restarts = 0;
     bool running = false;
+    bool restart_pending = false;
+    std::chrono::steady_clock::time_point restart_at{};
   };
   pid_t spawn(const ProcessSpec& spec);
 
   std::string log_dir_;
   int max_restarts_;
+  std::chrono::milliseconds restart_delay_;
   std::map<std::string, Child> children_;
 };
 

@@ -231,8 +231,10 @@ TEST(Team, KilledUgvLeavesTheActiveSetAndThePrimaryTaskReconvergesWithNMinusOne)
   const int domain = unique_domain();
   Observer obs(domain);
   const std::string out = "/tmp/coop-team-kill-" + std::to_string(getpid());
+  // The restart comes 4 s (wall) after the kill, later than the simulator's 2 s lockstep
+  // timeout, so the team runs without UGV 4 for a while before it rejoins.
   Process ctl({bin("agents/coopctl/coopctl"), "launch", scenario("paper_sim1_scheme2"), "--domain",
-               std::to_string(domain), "--out", out, "--duration", "20"});
+               std::to_string(domain), "--out", out, "--duration", "20", "--restart-delay", "4"});
   // Wait until the task runs over the 4 UGVs at some sim time, then kill -9 UGV 4's agent.
   const auto deadline = std::chrono::steady_clock::now() + 120s;
   double kill_t = -1.0;

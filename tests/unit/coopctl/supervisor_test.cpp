@@ -55,6 +55,19 @@ TEST(Supervisor, RestartsFailingProcessesUpToTheLimit) {
   EXPECT_FALSE(s.running("failer"));
 }
 
+TEST(Supervisor, RestartWaitsForTheDelay) {
+  Supervisor s(temp_dir(), 5, 300ms);
+  s.start({"crasher", "test", {"/bin/sh", "-c", "exit 1"}, true});
+  const auto e = wait_events(s, 5s);
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_TRUE(e[0].restarted);
+  EXPECT_FALSE(s.running("crasher")) << "not before the delay";
+  std::this_thread::sleep_for(350ms);
+  s.poll();
+  EXPECT_EQ(s.restarts("crasher"), 1);
+  s.stop_all(1s);
+}
+
 TEST(Supervisor, CleanExitIsNotRestarted) {
   Supervisor s(temp_dir());
   s.start({"ok", "test", {"/bin/true"}, true});
