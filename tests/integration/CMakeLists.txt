@@ -52,7 +52,7 @@ coop_add_dds_test(controller_process_test process SERIAL SOURCES controller_proc
 
 # The robot agents against the simulator: lockstep determinism (dynamic and ideal kinematics),
 # realtime tracking, safe behaviour without commands, start-up failures.
-coop_add_dds_test(robot_agents_test process SOURCES robot_agents_test.cpp LIBS coop_dds
+coop_add_dds_test(robot_agents_test process SERIAL SOURCES robot_agents_test.cpp LIBS coop_dds
                   DEPENDS coop_sim coop_uav coop_ugv truth_dump)
 
 # The whole team through coopctl (label "team": minutes, not seconds).

@@ -340,8 +340,8 @@ TEST(RobotAgents, RealtimeTeamTracksTheCommands) {
     EXPECT_EQ(last.ugvs()[0].linear_speed_m_s(), 0.0);  // no agent for UGV 1: the sim stops it
     EXPECT_EQ(status["uav"].state(), coop::AGENT_RUNNING) << status["uav"].detail().to_string();
     EXPECT_EQ(status["ugv_2"].state(), coop::AGENT_RUNNING) << status["ugv_2"].detail().to_string();
-    EXPECT_EQ(status["uav"].rejected_inputs(), 0u);
-    EXPECT_EQ(status["ugv_2"].rejected_inputs(), 0u);
+    EXPECT_EQ(status["uav"].rejected_inputs(), 0u) << uav.stdout_text();
+    EXPECT_EQ(status["ugv_2"].rejected_inputs(), 0u) << ugv.stdout_text();
   }
   for (Process* p : {&uav, &ugv}) {
     p->signal(SIGTERM);
