@@ -422,16 +422,20 @@ int SimNode::run_lockstep() {
     publish_clock(tick_, !done, marks);
     previous_marks.clear();
 
-    // Every active agent acknowledges this tick (dropped ones rejoin when they announce).
+    // Every active agent acknowledges this tick. A dropped agent (or its restarted process)
+    // rejoins once it acknowledges the previous tick: that proves it hears the clock again, so
+    // an agent that can announce itself but receives nothing never stalls the team again.
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     {
       std::unique_lock<std::mutex> lock(done_mutex_);
       for (const std::string& a : options_.lockstep_agents) {
-        if (active.count(a) == 0 && done_.count(a) != 0 && done_[a].count(0) != 0 &&
-            done_[a].rbegin()->first == 0) {
-          spdlog::info("lockstep: {} announced itself again, waiting for it from tick {}", a,
-                       tick_);
-          done_[a].erase(0);
+        if (active.count(a) != 0) {
+          continue;
+        }
+        const auto it = done_.find(a);
+        if (it != done_.end() && !it->second.empty() && it->second.rbegin()->first + 1 >= tick_) {
+          spdlog::info("lockstep: {} is back (acknowledged tick {}); waiting for it from tick {}",
+                       a, it->second.rbegin()->first, tick_);
           active.insert(a);
         }
       }
@@ -446,7 +450,7 @@ int SimNode::run_lockstep() {
           ++lockstep_timeouts_;
           spdlog::warn(
               "lockstep tick {}: no StepDone from {} within {} s; continuing without it "
-              "until it announces itself again",
+              "until it acknowledges a tick again",
               tick_, a, ctx_.options().lockstep_timeout_s);
           done_[a].clear();
           it = active.erase(it);

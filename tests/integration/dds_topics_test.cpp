@@ -1,7 +1,13 @@
 // In-process DDS tests (label dds): every topic of the table round-trips through its QoS
 // profile with the typed Writer/Reader, headers are stamped, the default participant profile is
 // the loopback-only one, and QoS mismatches are detected rather than silent.
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <thread>
 #include <vector>
 
@@ -154,6 +160,81 @@ TEST(DefaultProfile, IsSharedMemoryPlusLoopbackUdpWithoutBuiltinTransports) {
     }
   }
   EXPECT_TRUE(udp_loopback_only);
+}
+
+class ParticipantId : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/coop-pid-test-XXXXXX";
+    ASSERT_NE(::mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string dir_;
+};
+
+TEST_F(ParticipantId, LiveClaimsAreExclusiveAndReleasedOnClose) {
+  int a = -1;
+  int b = -1;
+  EXPECT_EQ(claim_participant_id(7, dir_, &a), 0);
+  EXPECT_EQ(claim_participant_id(7, dir_, &b), 1);
+  ::close(a);
+  int c = -1;
+  EXPECT_EQ(claim_participant_id(7, dir_, &c), 0) << "a released id is free again";
+  int other_domain = -1;
+  EXPECT_EQ(claim_participant_id(8, dir_, &other_domain), 0) << "ids are per domain";
+  ::close(b);
+  ::close(c);
+  ::close(other_domain);
+}
+
+TEST_F(ParticipantId, SkipsIdsWhosePortsAKilledProcessLeftBehind) {
+  // Domain 3: unicast ports 7400 + 750 + 10 + 2 id (discovery) and + 11 + 2 id (user data).
+  std::ofstream(dir_ + "/fastrtps_port8160");  // discovery port of id 0
+  std::ofstream(dir_ + "/fastrtps_port8163");  // user-data port of id 1
+  int fd = -1;
+  EXPECT_EQ(claim_participant_id(3, dir_, &fd), 2);
+  ::close(fd);
+}
+
+TEST_F(ParticipantId, AKilledHolderReleasesItsId) {
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    int fd = -1;
+    const int id = claim_participant_id(5, dir_, &fd);
+    std::ofstream(dir_ + "/claimed") << id;
+    ::pause();
+    std::_Exit(0);
+  }
+  ASSERT_TRUE(eventually([&] {
+    return std::filesystem::exists(dir_ + "/claimed") &&
+           std::filesystem::file_size(dir_ + "/claimed") > 0;
+  }));
+  int fd = -1;
+  EXPECT_EQ(claim_participant_id(5, dir_, &fd), 1) << "the child holds id 0";
+  ::close(fd);
+  ::kill(child, SIGKILL);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  EXPECT_EQ(claim_participant_id(5, dir_, &fd), 0) << "SIGKILL released the child's claim";
+  ::close(fd);
+}
+
+TEST_F(ParticipantId, AnUnwritableDirectoryLeavesTheChoiceToFastDds) {
+  int fd = 123;
+  EXPECT_EQ(claim_participant_id(0, dir_ + "/missing", &fd), -1);
+  EXPECT_EQ(fd, -1);
+}
+
+TEST(ParticipantIdInUse, TwoParticipantsOfOneDomainGetDistinctIds) {
+  const int domain = testing::unique_domain();
+  Participant a(ParticipantOptions{domain, "", "", "id_probe_a"});
+  Participant b(ParticipantOptions{domain, "", "", "id_probe_b"});
+  EXPECT_GE(a.participant_id(), 0);
+  EXPECT_GE(b.participant_id(), 0);
+  EXPECT_NE(a.participant_id(), b.participant_id());
+  EXPECT_EQ(a.raw()->get_qos().wire_protocol().participant_id, a.participant_id());
 }
 
 }  // namespace

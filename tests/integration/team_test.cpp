@@ -227,53 +227,73 @@ TEST(Team, PaperSim1ErrorDecaysAtKpInBothSchemesAndSchemeOneCostsTheUavMore) {
   EXPECT_NEAR(speed1 / speed2, 3.38, 0.3) << "control.md section 13";
 }
 
-TEST(Team, KilledUgvLeavesTheActiveSetAndThePrimaryTaskReconvergesWithNMinusOne) {
+TEST(Team, KilledUgvLeavesTheTeamAndItsRestartRejoinsTheLockstepAndTheTask) {
   const int domain = unique_domain();
   Observer obs(domain);
   const std::string out = "/tmp/coop-team-kill-" + std::to_string(getpid());
-  // The restart comes 4 s (wall) after the kill, later than the simulator's 2 s lockstep
-  // timeout, so the team runs without UGV 4 for a while before it rejoins.
+  // A long scenario that this test ends itself (SIGINT) once the restarted UGV is back, so the
+  // kill, the drop and the rejoin all fall inside the run however fast the machine is.
   Process ctl({bin("agents/coopctl/coopctl"), "launch", scenario("paper_sim1_scheme2"), "--domain",
-               std::to_string(domain), "--out", out, "--duration", "20", "--restart-delay", "4"});
-  // Wait until the task runs over the 4 UGVs at some sim time, then kill -9 UGV 4's agent.
-  const auto deadline = std::chrono::steady_clock::now() + 120s;
-  double kill_t = -1.0;
-  while (std::chrono::steady_clock::now() < deadline && kill_t < 0.0) {
+               std::to_string(domain), "--out", out, "--duration", "600", "--restart-delay", "1"});
+  const auto last = [&obs]() {
     const auto s = obs.samples();
-    if (!s.empty() && s.back().active == 4 && s.back().t > 4.0) {
-      kill_t = s.back().t;
+    return s.empty() ? Sample{} : s.back();
+  };
+  const auto wait_for = [&](auto pred, std::chrono::seconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (pred(last())) return true;
+      std::this_thread::sleep_for(20ms);
     }
-    std::this_thread::sleep_for(20ms);
-  }
-  ASSERT_GT(kill_t, 0.0) << ctl.stdout_text();
+    return false;
+  };
+  // Kill -9 UGV 4's agent once the task runs over the 4 UGVs.
+  ASSERT_TRUE(wait_for([](const Sample& x) { return x.active == 4 && x.t > 4.0; }, 120s))
+      << ctl.stdout_text();
+  const double kill_t = last().t;
   const pid_t victim = find_agent("ugv_4", domain);
   ASSERT_GT(victim, 0) << "no ugv_4 process";
   ASSERT_EQ(::kill(victim, SIGKILL), 0);
-  const auto rc = ctl.wait(300s);
-  ASSERT_TRUE(rc.has_value());
+  // The controller drops UGV 4 (its v_oa stopped); coopctl restarts the agent 1 s later; the
+  // new process rejoins the lockstep and the controller takes it back.
+  ASSERT_TRUE(wait_for([](const Sample& x) { return x.active == 3; }, 60s))
+      << "UGV 4 never left the active set";
+  const double drop_t = last().t;
+  ASSERT_TRUE(wait_for([](const Sample& x) { return x.active == 4; }, 60s))
+      << "the restarted UGV 4 never rejoined";
+  const double rejoin_t = last().t;
+  // Let the task settle again, then stop the run the way a user does.
+  const bool settled =
+      wait_for([&](const Sample& x) { return x.t > rejoin_t + 10.0 && x.e_p < 0.01; }, 90s);
+  ctl.signal(SIGINT);
+  const auto rc = ctl.wait(60s);
+  ASSERT_TRUE(rc.has_value()) << "coopctl did not stop on SIGINT";
   EXPECT_EQ(*rc, 0) << ctl.stdout_text() << ctl.stderr_text();
-  const auto s = obs.samples();
-  // The controller dropped UGV 4 (its v_oa stopped) and kept the task running with N = 3 ...
-  double drop_t = -1.0;
-  for (const auto& x : s) {
-    if (x.t > kill_t && x.active == 3 && drop_t < 0.0) drop_t = x.t;
-  }
-  ASSERT_GT(drop_t, 0.0) << "UGV 4 never left the active set";
-  // ... or with N = 4 again once coopctl's restart brought it back; either way the primary task
-  // converges: the error at the end is far below its value when the team changed.
-  double e_at_drop = 0.0;
-  for (const auto& x : s) {
-    if (x.t >= drop_t && x.t < drop_t + 0.5) e_at_drop = std::max(e_at_drop, x.e_p);
-  }
-  const Sample& last = s.back();
+  const Sample end = last();
   std::printf(
-      "UGV 4 killed at t = %.2f s, dropped at %.2f s; |e_p| %.3g after the drop -> %.3g "
-      "at t = %.2f s with %zu UGVs\n",
-      kill_t, drop_t, e_at_drop, last.e_p, last.t, last.active);
+      "UGV 4 killed at t = %.2f s, dropped at %.2f s, back at %.2f s; |e_p| %.3g at t = %.2f s "
+      "with %zu UGVs\n",
+      kill_t, drop_t, rejoin_t, end.e_p, end.t, end.active);
+  EXPECT_TRUE(settled) << "|e_p| did not settle below 0.01 after the rejoin";
   EXPECT_LT(drop_t - kill_t, 3.0);
-  EXPECT_GE(last.active, 3u);
-  EXPECT_EQ(last.flags & 1u, 0u) << "no safe command at the end";
-  EXPECT_LT(last.e_p, 0.01);
+  EXPECT_EQ(end.active, 4u);
+  EXPECT_EQ(end.flags & 1u, 0u) << "no safe command at the end";
+  // The simulator re-admitted the new process into the lockstep (not just its commands).
+  std::ifstream sim_log(out + "/logs/sim.log");
+  const std::string log((std::istreambuf_iterator<char>(sim_log)),
+                        std::istreambuf_iterator<char>());
+  EXPECT_NE(log.find("lockstep: ugv_4 is back"), std::string::npos) << log;
+  // The restarted process did not take over the killed one's participant id (and its ports).
+  std::ifstream ugv_log(out + "/logs/ugv_4.log");
+  const std::string ulog((std::istreambuf_iterator<char>(ugv_log)),
+                         std::istreambuf_iterator<char>());
+  std::vector<std::string> ids;
+  for (std::size_t at = ulog.find("participant id "); at != std::string::npos;
+       at = ulog.find("participant id ", at + 1)) {
+    ids.push_back(ulog.substr(at + 15, ulog.find(',', at) - at - 15));
+  }
+  ASSERT_EQ(ids.size(), 2u) << ulog;
+  EXPECT_NE(ids[0], ids[1]);
 }
 
 }  // namespace

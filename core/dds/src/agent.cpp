@@ -208,8 +208,9 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
   if (common_.time_mode == "lockstep") {
     participant->set_endpoint_profile_suffix("_lockstep");
   }
-  spdlog::info("started: role {}, domain {}, profile '{}', {} time, pid {}", role_, common_.domain,
-               participant->profile(), common_.time_mode, getpid());
+  spdlog::info("started: role {}, domain {}, participant id {}, profile '{}', {} time, pid {}",
+               role_, common_.domain, participant->participant_id(), participant->profile(),
+               common_.time_mode, getpid());
 
   int rc = 0;
   {

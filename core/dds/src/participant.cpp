@@ -1,6 +1,9 @@
 #include "coop/dds/participant.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cstdlib>
 
@@ -28,6 +31,43 @@ std::string default_profile() {
     return env;
   }
   return kDefaultProfile;
+}
+
+int claim_participant_id(int domain, const std::string& shm_dir, int* lock_fd) {
+  *lock_fd = -1;
+  // Fast DDS's default port mapping: PB 7400, DG 250, PG 2, unicast offsets d1 = 10 (discovery)
+  // and d3 = 11 (user data). Ids above 119 would run into the next domain's ports.
+  constexpr int kMaxId = 119;
+  const auto exists = [](const std::string& path) {
+    struct stat st {};
+    return ::stat(path.c_str(), &st) == 0;
+  };
+  for (int id = 0; id <= kMaxId; ++id) {
+    const std::string lock_path = shm_dir + "/coop_participant_d" + std::to_string(domain) + "_" +
+                                  std::to_string(id) + ".lock";
+    const int fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd < 0) {
+      spdlog::debug("cannot open {}: participant id left to Fast DDS", lock_path);
+      return -1;
+    }
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd);
+      continue;  // a live coop process holds it
+    }
+    const int base = 7400 + 250 * domain;
+    if (exists(shm_dir + "/fastrtps_port" + std::to_string(base + 10 + 2 * id)) ||
+        exists(shm_dir + "/fastrtps_port" + std::to_string(base + 11 + 2 * id))) {
+      ::close(fd);  // ports in use by another participant, or left behind by a killed one
+      continue;
+    }
+    *lock_fd = fd;
+    return id;
+  }
+  spdlog::warn(
+      "no free participant id on domain {} (stale shared-memory ports? try 'fastdds shm "
+      "clean'): leaving the choice to Fast DDS",
+      domain);
+  return -1;
 }
 
 Participant::Participant(const ParticipantOptions& options)
@@ -62,8 +102,15 @@ Participant::Participant(const ParticipantOptions& options)
   if (!name_.empty()) {
     qos.name(name_);
   }
+  if (qos.wire_protocol().participant_id < 0) {
+    participant_id_ = claim_participant_id(domain_, "/dev/shm", &id_lock_fd_);
+    qos.wire_protocol().participant_id = participant_id_;
+  } else {
+    participant_id_ = qos.wire_protocol().participant_id;
+  }
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_), qos);
   if (participant_ == nullptr) {
+    release_id();
     throw DdsError("cannot create a participant on domain " + std::to_string(domain_) +
                    " with profile '" + profile_ + "'");
   }
@@ -72,10 +119,18 @@ Participant::Participant(const ParticipantOptions& options)
   if (publisher_ == nullptr || subscriber_ == nullptr) {
     participant_->delete_contained_entities();
     factory->delete_participant(participant_);
+    release_id();
     throw DdsError("cannot create the publisher/subscriber");
   }
-  spdlog::debug("participant '{}' on domain {} with profile '{}' from {}", name_, domain_, profile_,
-                profiles_file_);
+  spdlog::debug("participant '{}' (id {}) on domain {} with profile '{}' from {}", name_,
+                participant_id_, domain_, profile_, profiles_file_);
+}
+
+void Participant::release_id() {
+  if (id_lock_fd_ >= 0) {
+    ::close(id_lock_fd_);
+    id_lock_fd_ = -1;
+  }
 }
 
 Participant::~Participant() {
@@ -83,6 +138,7 @@ Participant::~Participant() {
     participant_->delete_contained_entities();
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   }
+  release_id();
 }
 
 fdds::Topic* Participant::topic_impl(const TopicInfo& info, fdds::TopicDataType* (*make_type)()) {

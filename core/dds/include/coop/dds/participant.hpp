@@ -66,6 +66,8 @@ class Participant {
   const std::string& profile() const { return profile_; }
   const std::string& profiles_file() const { return profiles_file_; }
   int domain() const { return domain_; }
+  /// The RTPS participant id this process claimed (-1: left to Fast DDS). See claim_participant_id.
+  int participant_id() const { return participant_id_; }
 
   /// Endpoint profile variant: with suffix "_lockstep", a topic whose table profile is X uses
   /// X_lockstep when the XML defines it (both ends of a lockstep run set the same suffix).
@@ -75,11 +77,14 @@ class Participant {
  private:
   eprosima::fastdds::dds::Topic* topic_impl(const TopicInfo& info,
                                             eprosima::fastdds::dds::TopicDataType* (*make_type)());
+  void release_id();
 
   std::string name_;
   std::string profile_;
   std::string profiles_file_;
   int domain_ = 0;
+  int participant_id_ = -1;
+  int id_lock_fd_ = -1;
   std::string endpoint_suffix_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
@@ -87,6 +92,18 @@ class Participant {
   std::mutex mutex_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
 };
+
+/// A participant id (which fixes the participant's unicast ports and shared-memory port
+/// names) that no live coop process on this machine holds and that no earlier process left
+/// shared-memory ports for. Fast DDS alone hands a restarted process the ports of the process it
+/// replaces; peers that had marked those shared-memory ports dead then may never deliver to it
+/// again (seen with Fast DDS 2.9 after kill -9). The claim is an flock on
+/// `<shm_dir>/coop_participant_d<domain>_<id>.lock`, released when the process exits (even by
+/// SIGKILL); an id is also skipped while `<shm_dir>/fastrtps_port<P>` exists for either of its
+/// unicast ports P (live or dead owner; `fastdds shm clean` removes the dead ones). `*lock_fd`
+/// receives the descriptor to keep open. Returns -1 (and lets Fast DDS choose) when no id in
+/// 0..119 is free or the directory is not writable.
+int claim_participant_id(int domain, const std::string& shm_dir, int* lock_fd);
 
 /// Routes Fast DDS's own log (warnings and errors) into spdlog, once per process.
 void route_fastdds_log_to_spdlog();
