@@ -225,13 +225,21 @@ int main(int argc, char** argv) {
             ctx.count_rejected();
           }
         });
+    coop::controller::RevisionGate revisions;
+    std::uint32_t applied_revision = 0;
     coop::dds::Reader<coop::MissionSettings> missions(
         p, coop::dds::topics::kMission,
         [&](const coop::MissionSettings& m, const eprosima::fastdds::dds::SampleInfo&) {
           std::lock_guard<std::mutex> lock(mutex);
+          if (!revisions.newer(m.revision())) {
+            spdlog::debug("mission revision {} from {}: not newer than {}, ignored", m.revision(),
+                          m.header().sender().to_string(), revisions.last());
+            return;
+          }
           std::string why;
           const auto before = core.mission().scheme;
           if (core.set_mission(coop::controller::mission_from_idl(m), &why)) {
+            applied_revision = m.revision();
             spdlog::info("mission revision {} from {}: {}{}", m.revision(),
                          m.header().sender().to_string(),
                          coop::controller::scheme_name(core.mission().scheme),
@@ -297,6 +305,7 @@ int main(int argc, char** argv) {
       status_msg.header().sim_time_s(r->sim_time_s);
       status_msg.header().origin(origin);
       fill_status(*r, core, ctx.name(), status_msg);
+      status_msg.mission_revision(applied_revision);
       status.write(status_msg);
     });
     return 0;

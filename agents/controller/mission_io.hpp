@@ -2,6 +2,8 @@
 /// Translators for the mission: scenario file and coop::MissionSettings <-> control::Mission.
 #pragma once
 
+#include <cstdint>
+
 #include "coop/control/controller.hpp"
 #include "scenario.pb.h"
 #include "task.h"
@@ -12,5 +14,27 @@ control::Mission mission_from_scenario(const scenario::Mission& m);
 control::Mission mission_from_idl(const coop::MissionSettings& m);
 void mission_to_idl(const control::Mission& m, coop::MissionSettings& out);
 const char* scheme_name(control::Scheme scheme);
+
+/// Which coop/mission samples to consider: the topic may have several writers (the team's
+/// coop_mission, `coopctl mission`), and a late joiner receives their transient-local samples in
+/// any order, so only a revision newer than every one seen so far is taken.
+class RevisionGate {
+ public:
+  /// True (and remembered) if `revision` is newer than every revision seen before.
+  bool newer(std::uint32_t revision) {
+    if (seen_ && revision <= last_) {
+      return false;
+    }
+    seen_ = true;
+    last_ = revision;
+    return true;
+  }
+  bool any() const { return seen_; }
+  std::uint32_t last() const { return last_; }
+
+ private:
+  bool seen_ = false;
+  std::uint32_t last_ = 0;
+};
 
 }  // namespace coop::controller

@@ -9,6 +9,13 @@ target_include_directories(coop_coopctl_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(coop_coopctl_report PUBLIC coop_mcap coop_idl coop_proto)
 coop_project_target(coop_coopctl_report)
 
-add_executable(coopctl main.cpp)
-target_link_libraries(coopctl PRIVATE coop_coopctl_core coop_coopctl_report coop_dds coop_runtime)
+# The statistics behind `coopctl topic hz` (DDS-free, unit-tested).
+add_library(coop_coopctl_rate STATIC rate_meter.cpp)
+target_include_directories(coop_coopctl_rate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+coop_project_target(coop_coopctl_rate)
+
+add_executable(coopctl main.cpp topic_tools.cpp mission_cmd.cpp)
+target_link_libraries(coopctl PRIVATE coop_coopctl_core coop_coopctl_report coop_coopctl_rate
+                                      coop_mission_io coop_dds coop_idl coop_mcap coop_runtime)
 coop_project_target(coopctl)
+

@@ -1,7 +1,9 @@
 // coopctl: launch, supervise and inspect a coop team.
 //   coopctl launch SCENARIO [--time-mode realtime|lockstep] [--duration S] [--out DIR] ...
 //   coopctl plan SCENARIO        print the process layout without starting anything
-//   coopctl topic list           the topic table
+//   coopctl topic list|echo|hz   the topic table; print or measure a topic of a running team
+//   coopctl mission [show]       show or change a running team's mission
+//   coopctl export LOG --csv DIR one CSV per recorded topic
 #include <signal.h>
 #include <unistd.h>
 
@@ -13,6 +15,8 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <set>
+#include <sstream>
 #include <thread>
 
 #include <spdlog/spdlog.h>
@@ -20,13 +24,16 @@
 #include "coop/dds/participant.hpp"
 #include "coop/dds/reader.hpp"
 #include "coop/dds/topics.hpp"
+#include "coop/mcap/csv_export.hpp"
 #include "coop/runtime/logging.hpp"
 #include "coop/runtime/options.hpp"
 #include "coop/runtime/stop.hpp"
 #include "coop/scenario/scenario.hpp"
+#include "mission_cmd.hpp"
 #include "report.hpp"
 #include "supervisor.hpp"
 #include "team_plan.hpp"
+#include "topic_tools.hpp"
 
 namespace {
 
@@ -40,7 +47,11 @@ int usage(int code) {
       "  launch SCENARIO [options]   start and supervise the team; Ctrl-C stops it\n"
       "  plan SCENARIO [options]     print the process layout only\n"
       "  topic list                  every topic: name, type, QoS profile, rate\n"
+      "  topic echo TOPIC [options]  print a running team's samples, field by field\n"
+      "  topic hz TOPIC [options]    rate, gaps and losses of a topic (per robot if keyed)\n"
+      "  mission [show] [changes]    show / change the mission live (--scheme 2a ...)\n"
       "  report RUN_DIR|FILE.mcap    summary.json + PNG plots (into RUN_DIR/report)\n"
+      "  export RUN_DIR|FILE.mcap --csv DIR [--topics a,b]  one CSV per topic\n"
       "launch/plan options: --time-mode realtime|lockstep, --duration S, --out DIR,\n"
       "  --domain N, --profile NAME, --log-level L, --bin-dir DIR, --restart-delay S\n",
       code == 0 ? stdout : stderr);
@@ -70,6 +81,97 @@ int topic_list() {
                 t.deadline_s, t.keyed ? "robot/agent" : "-");
   }
   return 0;
+}
+
+/// coopctl topic echo|hz TOPIC [options]; argv[0] is "echo" or "hz".
+int topic_tool(const std::string& which, int argc, char** argv) {
+  coop::coopctl::TopicToolOptions o;
+  coop::runtime::OptionParser parser("coopctl topic " + which + " TOPIC");
+  parser.add("domain", "DDS domain of the team", &o.domain);
+  parser.add("profile", "participant profile", &o.profile);
+  int robot = -1;
+  parser.add("robot", "keyed topics: only this robot id", &robot);
+  parser.add("duration", "stop after this many s (default: Ctrl-C)", &o.duration_s);
+  unsigned count = 0;
+  if (which == "echo") {
+    parser.add("count", "stop after this many samples", &count);
+    parser.add_flag("csv", "one CSV row per sample", &o.csv);
+  } else {
+    parser.add("window", "report period, s", &o.window_s);
+  }
+  try {
+    if (!parser.parse(argc, argv)) {
+      std::fputs(parser.usage().c_str(), stdout);
+      return 0;
+    }
+  } catch (const coop::runtime::OptionError& e) {
+    std::fprintf(stderr, "coopctl topic %s: %s\n", which.c_str(), e.what());
+    return 2;
+  }
+  if (parser.positional().size() != 1) {
+    std::fprintf(stderr, "coopctl topic %s: exactly one TOPIC expected\n", which.c_str());
+    return 2;
+  }
+  o.robot_id = robot;
+  o.count = count;
+  return which == "echo" ? coop::coopctl::topic_echo(parser.positional()[0], o)
+                         : coop::coopctl::topic_hz(parser.positional()[0], o);
+}
+
+/// coopctl export RUN_DIR|FILE.mcap --csv DIR [--topics a,b]
+int export_csv(int argc, char** argv) {
+  std::string dir;
+  std::string topics_arg;
+  coop::runtime::OptionParser parser("coopctl export RUN_DIR|FILE.mcap");
+  parser.add("csv", "folder for the CSV files (required)", &dir);
+  parser.add("topics", "comma-separated topics (default: all)", &topics_arg);
+  try {
+    if (!parser.parse(argc, argv)) {
+      std::fputs(parser.usage().c_str(), stdout);
+      return 0;
+    }
+  } catch (const coop::runtime::OptionError& e) {
+    std::fprintf(stderr, "coopctl export: %s\n", e.what());
+    return 2;
+  }
+  if (parser.positional().size() != 1 || dir.empty()) {
+    std::fprintf(stderr, "usage: coopctl export RUN_DIR|FILE.mcap --csv DIR [--topics a,b]\n");
+    return 2;
+  }
+  const std::string target = parser.positional()[0];
+  const fs::path in =
+      fs::is_directory(target) ? fs::path(target) / "recording.mcap" : fs::path(target);
+  std::set<std::string> topics;
+  std::stringstream list(topics_arg);
+  for (std::string t; std::getline(list, t, ',');) {
+    if (!t.empty()) {
+      topics.insert(t);
+    }
+  }
+  try {
+    const auto r = coop::mcap::export_csv(in.string(), dir, topics);
+    for (const auto& w : r.warnings) {
+      std::fprintf(stderr, "coopctl export: warning: %s\n", w.c_str());
+    }
+    for (const auto& e : r.errors) {
+      std::fprintf(stderr, "coopctl export: error: %s\n", e.c_str());
+    }
+    unsigned long long rows = 0;
+    for (const auto& f : r.files) {
+      rows += f.rows;
+      if (f.undecodable > 0) {
+        std::fprintf(stderr, "coopctl export: %s: %llu sample(s) not decodable (first: %s)\n",
+                     f.topic.c_str(), static_cast<unsigned long long>(f.undecodable),
+                     f.first_failure.c_str());
+      }
+    }
+    std::printf("%zu CSV file(s), %llu rows in %s\n", r.files.size(), rows,
+                fs::absolute(dir).c_str());
+    return r.ok() ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "coopctl export: %s: %s\n", in.c_str(), e.what());
+    return 1;
+  }
 }
 
 void print_plan(const std::vector<ProcessSpec>& plan) {
@@ -307,7 +409,16 @@ int main(int argc, char** argv) {
     if (argc >= 3 && std::string(argv[2]) == "list") {
       return topic_list();
     }
+    if (argc >= 3 && (std::string(argv[2]) == "echo" || std::string(argv[2]) == "hz")) {
+      return topic_tool(argv[2], argc - 2, argv + 2);
+    }
     return usage(2);
+  }
+  if (cmd == "mission") {
+    return coop::coopctl::mission_command(argc - 1, argv + 1);
+  }
+  if (cmd == "export") {
+    return export_csv(argc - 1, argv + 1);
   }
   if (cmd == "report") {
     if (argc != 3) {

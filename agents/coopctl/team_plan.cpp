@@ -117,7 +117,7 @@ std::vector<ProcessSpec> plan_team(const scenario::Scenario& s, const LaunchOpti
                                       "--ownership-strength",
                                       std::to_string(c.ownership_strength())};
     if (lockstep) extra.insert(extra.end(), {"--lockstep-after", "localizer"});
-    add({c.name(), "controller", {bin + "agents/controller/coop_controller"}, false}, extra);
+    add({c.name(), "controller", {bin + "agents/controller/coop_controller"}, c.restart()}, extra);
     lockstep_agents.push_back(c.name());
   }
   add({"weighting", "weighting", {bin + "agents/weighting/coop_weighting"}, true},

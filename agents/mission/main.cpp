@@ -1,12 +1,15 @@
 // coop_mission: publishes the mission (coop/mission, reliable + transient local: late joiners
 // get it) from a scenario file, with command-line overrides, and keeps it available until
-// stopped (or for --hold seconds). A minimal operator tool; coopctl mission builds on it.
+// stopped (or for --hold seconds). It is also the team's mission store: a newer revision from
+// `coopctl mission` is adopted and kept available for late joiners.
 #include <cmath>
+#include <mutex>
 #include <thread>
 
 #include <spdlog/spdlog.h>
 
 #include "coop/dds/agent.hpp"
+#include "coop/dds/reader.hpp"
 #include "coop/dds/writer.hpp"
 #include "coop/scenario/scenario.hpp"
 #include "mission_io.hpp"
@@ -67,6 +70,36 @@ int main(int argc, char** argv) {
         "mission revision {} published: {}, gamma* {}, R {} m, v_nav ({}, {}) m/s, k_oa {}",
         revision, coop::controller::scheme_name(m.scheme), m.gamma_star, m.formation_radius_m,
         m.v_nav_m_s.x(), m.v_nav_m_s.y(), m.k_oa_s_m);
+    // The team's mission store: a newer revision published by someone else (coopctl mission)
+    // is adopted and re-published here, so it outlives that short-lived publisher and a
+    // late-joining or restarted agent still gets it (transient local).
+    std::mutex mutex;
+    coop::controller::RevisionGate revisions;
+    revisions.newer(revision);
+    coop::dds::Reader<coop::MissionSettings> others(
+        ctx.participant(), coop::dds::topics::kMission,
+        [&](const coop::MissionSettings& in, const eprosima::fastdds::dds::SampleInfo&) {
+          if (in.header().sender().to_string() == ctx.name()) {
+            return;
+          }
+          std::lock_guard<std::mutex> lock(mutex);
+          if (!revisions.newer(in.revision())) {
+            return;
+          }
+          if (const auto err =
+                  coop::control::check_mission(coop::controller::mission_from_idl(in))) {
+            ctx.count_rejected();
+            spdlog::warn("mission revision {} from {} not adopted: {} {}", in.revision(),
+                         in.header().sender().to_string(), err->parameter, err->requirement);
+            return;
+          }
+          const std::string from = in.header().sender().to_string();
+          const auto adopted = in.revision();
+          msg = in;
+          writer.write(msg);  // may deliver to `others` in this thread: `in` is not used after
+          spdlog::info("mission revision {} from {} adopted and kept for late joiners", adopted,
+                       from);
+        });
     ctx.set_state(coop::AGENT_RUNNING);
     if (hold_s > 0.0) {
       ctx.stop_flag().wait_until(std::chrono::steady_clock::now() +

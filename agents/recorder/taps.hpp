@@ -19,6 +19,7 @@
 #include <fastdds/rtps/common/SerializedPayload.h>
 
 #include "coop/dds/reader.hpp"
+#include "coop/dds/serialize.hpp"
 #include "coop/dds/step_driver.hpp"
 #include "coop/dds/topics.hpp"
 #include "coop/runtime/clock.hpp"
@@ -26,20 +27,6 @@
 #include "recorder.hpp"
 
 namespace coop::recorder {
-
-/// Serializes a sample exactly as Fast DDS puts it on the wire. Returns false if it does not fit
-/// the type's bounds.
-template <class T, class PubSub>
-bool serialize_cdr(PubSub& type, const T& sample,
-                   eprosima::fastrtps::rtps::SerializedPayload_t& out) {
-  T* data = const_cast<T*>(&sample);  // the generated API takes void*; it does not modify it
-  const std::uint32_t size = type.getSerializedSizeProvider(data)();
-  out.reserve(size);
-  // Alignment padding is left untouched by Fast CDR: zero it so that equal samples give equal
-  // bytes (and no stale bytes of an earlier sample end up in the file).
-  std::memset(out.data, 0, size);
-  return type.serialize(data, &out);
-}
 
 /// A subscription to one topic feeding the Recorder.
 class Tap {
@@ -81,7 +68,7 @@ class TypedTap : public Tap {
   void on_sample(const T& sample) {
     const std::int64_t now_ns = runtime::wall_time_ns();
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!serialize_cdr(type_, sample, payload_)) {
+    if (!dds::serialize_cdr(type_, sample, payload_)) {
       ++dropped_;
       return;
     }

@@ -8,6 +8,7 @@
 #include "coop/dds/reader.hpp"
 #include "coop/dds/step_driver.hpp"
 #include "coop/dds/writer.hpp"
+#include "mission_io.hpp"
 #include "weighting_gain.hpp"
 
 int main(int argc, char** argv) {
@@ -33,10 +34,14 @@ int main(int argc, char** argv) {
             ctx.count_rejected();
           }
         });
+    coop::controller::RevisionGate revisions;
     coop::dds::Reader<coop::MissionSettings> mission(
         p, coop::dds::topics::kMission,
         [&](const coop::MissionSettings& m, const eprosima::fastdds::dds::SampleInfo&) {
           std::lock_guard<std::mutex> lock(mutex);
+          if (!revisions.newer(m.revision())) {
+            return;  // an older revision (another writer's, received late)
+          }
           if (core.set_k_oa(m.k_oa_s_m())) {
             spdlog::info("k_oa = {} s/m from mission revision {}", m.k_oa_s_m(), m.revision());
           } else {

@@ -6,7 +6,8 @@ add_library(coop_mcap STATIC
   src/writer.cpp
   src/reader.cpp
   src/omgidl.cpp
-  src/cdr.cpp)
+  src/cdr.cpp
+  src/csv_export.cpp)
 target_include_directories(coop_mcap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(coop_mcap PRIVATE ZLIB::ZLIB)
 set_target_properties(coop_mcap PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -60,6 +60,11 @@ coop_add_dds_test(team_test team SERIAL SOURCES team_test.cpp LIBS coop_dds
                   DEPENDS coopctl coop_sim coop_controller coop_weighting coop_mission coop_uav
                           coop_ugv coop_localizer coop_record)
 target_compile_definitions(team_test PRIVATE COOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# coopctl topic echo / hz, mission (live, survives a controller restart) and export on a team.
+coop_add_dds_test(coopctl_tools_test team SERIAL SOURCES coopctl_tools_test.cpp
+                  DEPENDS coopctl coop_sim coop_controller coop_weighting coop_mission coop_uav
+                          coop_ugv coop_localizer coop_record)
+target_compile_definitions(coopctl_tools_test PRIVATE COOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 include(${CMAKE_CURRENT_SOURCE_DIR}/mcap_tests.cmake)
 
 # The localizer process against the unit tests' synthetic scenario, published over DDS.

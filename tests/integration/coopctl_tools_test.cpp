@@ -1,0 +1,159 @@
+// coopctl's tools against a running realtime team (label team): topic echo / hz, a live mission
+// change that a restarted controller still gets from the team's mission store, bad missions
+// refused before anything is sent, and the CSV export of the recording.
+#include <signal.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <regex>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "support/process.hpp"
+
+#ifndef COOP_SOURCE_DIR
+#error "COOP_SOURCE_DIR must be defined"
+#endif
+
+namespace coop::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::string coopctl() { return bin("agents/coopctl/coopctl"); }
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+/// Runs a coopctl tool to completion; returns its exit code and stdout.
+std::pair<int, std::string> run(std::vector<std::string> args, std::chrono::seconds timeout = 30s) {
+  args.insert(args.begin(), coopctl());
+  Process p(args);
+  const auto rc = p.wait(timeout);
+  return {rc.value_or(-1), p.stdout_text() + p.stderr_text()};
+}
+
+/// The pid of the coop process started with `--name NAME --domain DOMAIN`, or -1.
+pid_t find_agent(const std::string& name, int domain) {
+  const std::string want = std::string("--name") + '\0' + name + '\0' + "--domain" + '\0' +
+                           std::to_string(domain) + '\0';
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string pid = entry.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(entry.path() / "cmdline", std::ios::binary);
+    const std::string cmdline((std::istreambuf_iterator<char>(in)),
+                              std::istreambuf_iterator<char>());
+    if (cmdline.find(want) != std::string::npos) return static_cast<pid_t>(std::stol(pid));
+  }
+  return -1;
+}
+
+TEST(CoopctlTools, EchoHzMissionAndExportAgainstALiveTeam) {
+  const int domain = unique_domain();
+  const std::string d = std::to_string(domain);
+  const std::string out = "/tmp/coop-tools-" + std::to_string(getpid());
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out);
+  // paper_sim1_scheme2 with a controller that coopctl restarts when it dies.
+  std::string scenario = read_file(std::string(COOP_SOURCE_DIR) +
+                                   "/launch_scripts/scenarios/paper_sim1_scheme2.txtpb");
+  const std::string spec = "ownership_strength: 10 }";
+  ASSERT_NE(scenario.find(spec), std::string::npos);
+  scenario.replace(scenario.find(spec), spec.size(), "ownership_strength: 10 restart: true }");
+  std::ofstream(out + "/scenario.txtpb") << scenario;
+  Process team({coopctl(), "launch", out + "/scenario.txtpb", "--domain", d, "--out", out,
+                "--duration", "120", "--time-mode", "realtime", "--restart-delay", "0.5"});
+
+  // echo: one altimeter sample, every field by name.
+  auto [rc, text] = run({"topic", "echo", "coop/uav/altimeter", "--domain", d, "--count", "1"});
+  ASSERT_EQ(rc, 0) << text;
+  EXPECT_NE(text.find("--- coop/uav/altimeter #"), std::string::npos) << text;
+  EXPECT_NE(text.find("height_m: "), std::string::npos) << text;
+  EXPECT_NE(text.find("header.sender: sim"), std::string::npos) << text;
+
+  // echo --robot on a keyed topic: only that robot's rows.
+  std::tie(rc, text) = run({"topic", "echo", "coop/ugv/velocity_cmd", "--domain", d, "--count", "3",
+                            "--robot", "2", "--csv"});
+  ASSERT_EQ(rc, 0) << text;
+  {
+    std::istringstream lines(text);
+    std::string header;
+    std::getline(lines, header);
+    EXPECT_NE(header.find("robot_id"), std::string::npos) << header;
+    int rows = 0;
+    for (std::string line; std::getline(lines, line);) {
+      if (line.empty()) continue;
+      ++rows;
+      EXPECT_NE(line.find(",controller,"), std::string::npos) << line;
+      EXPECT_NE(line.find(",2,"), std::string::npos) << line;
+    }
+    EXPECT_EQ(rows, 3) << text;
+  }
+
+  // hz: the simulator's encoders, one instance per robot, at their nominal 100 Hz, no losses.
+  std::tie(rc, text) =
+      run({"topic", "hz", "coop/ugv/encoders", "--domain", d, "--duration", "3.2"});
+  ASSERT_EQ(rc, 0) << text;
+  for (int id = 1; id <= 4; ++id) {
+    const std::regex robot("robot " + std::to_string(id) + " +([0-9.]+) Hz");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(text, m, robot)) << text;
+    EXPECT_NEAR(std::stod(m[1]), 100.0, 25.0) << text;
+  }
+  EXPECT_NE(text.find("from sim"), std::string::npos) << text;
+
+  // A bad mission is refused before anything is sent.
+  std::tie(rc, text) = run({"mission", "--domain", d, "--k-p", "-1"});
+  EXPECT_EQ(rc, 2) << text;
+  EXPECT_NE(text.find("nothing sent"), std::string::npos) << text;
+
+  // A live change: Scheme 1, acknowledged by the controller through its task status.
+  std::tie(rc, text) = run({"mission", "--domain", d, "--scheme", "1"});
+  ASSERT_EQ(rc, 0) << text;
+  EXPECT_NE(text.find("sent mission revision 2"), std::string::npos) << text;
+  EXPECT_NE(text.find("uses revision 2 (applied)"), std::string::npos) << text;
+
+  // The controller killed -9 and restarted: it gets revision 2 from the mission store, not the
+  // scenario's revision 1, although the coopctl that sent it has exited.
+  const pid_t victim = find_agent("controller", domain);
+  ASSERT_GT(victim, 0);
+  ASSERT_EQ(::kill(victim, SIGKILL), 0);
+  std::this_thread::sleep_for(3s);
+  std::tie(rc, text) = run({"mission", "show", "--domain", d});
+  ASSERT_EQ(rc, 0) << text;
+  EXPECT_NE(text.find("current mission revision 2"), std::string::npos) << text;
+  EXPECT_NE(text.find("controller controller uses revision 2"), std::string::npos) << text;
+  std::tie(rc, text) =
+      run({"topic", "echo", "coop/controller/status", "--domain", d, "--count", "1"});
+  ASSERT_EQ(rc, 0) << text;
+  EXPECT_NE(text.find("scheme: SCHEME_1"), std::string::npos) << text;
+  EXPECT_NE(text.find("mission_revision: 2"), std::string::npos) << text;
+
+  team.signal(SIGINT);
+  ASSERT_TRUE(team.wait(60s).has_value());
+
+  // export: one CSV per recorded topic, named columns, the mission change visible in the data.
+  std::tie(rc, text) = run({"export", out, "--csv", out + "/csv"});
+  ASSERT_EQ(rc, 0) << text;
+  const std::string status = read_file(out + "/csv/coop_controller_status.csv");
+  ASSERT_FALSE(status.empty()) << text;
+  const std::string header = status.substr(0, status.find('\n'));
+  EXPECT_EQ(header.rfind("log_time_ns,header.sim_time_s,", 0), 0u) << header;
+  EXPECT_NE(header.find(",mission_revision,"), std::string::npos) << header;
+  EXPECT_TRUE(std::filesystem::exists(out + "/csv/coop_uav_altimeter.csv"));
+  const std::string log = read_file(out + "/logs/mission.log");
+  EXPECT_NE(log.find("mission revision 2 from coopctl_mission adopted"), std::string::npos) << log;
+  // Bad input: a missing recording names the file.
+  std::tie(rc, text) = run({"export", out + "/nothing.mcap", "--csv", out + "/csv2"});
+  EXPECT_EQ(rc, 1);
+  EXPECT_NE(text.find("nothing.mcap"), std::string::npos) << text;
+}
+
+}  // namespace
+}  // namespace coop::testing

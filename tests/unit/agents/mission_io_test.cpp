@@ -1,0 +1,58 @@
+// The mission translators and the revision gate that orders several coop/mission writers.
+#include <gtest/gtest.h>
+
+#include "mission_io.hpp"
+
+namespace coop::controller {
+namespace {
+
+TEST(RevisionGate, TakesOnlyRevisionsNewerThanEverySeenBefore) {
+  RevisionGate g;
+  EXPECT_FALSE(g.any());
+  EXPECT_TRUE(g.newer(1));
+  EXPECT_TRUE(g.newer(3));
+  // A late joiner may receive the store's revision 1 after coopctl's revision 3.
+  EXPECT_FALSE(g.newer(1));
+  EXPECT_FALSE(g.newer(3)) << "the same revision re-published by the mission store";
+  EXPECT_TRUE(g.newer(4));
+  EXPECT_EQ(g.last(), 4u);
+}
+
+TEST(RevisionGate, RevisionZeroIsAcceptedFirst) {
+  RevisionGate g;
+  EXPECT_TRUE(g.newer(0));
+  EXPECT_FALSE(g.newer(0));
+  EXPECT_TRUE(g.newer(1));
+}
+
+TEST(MissionIo, IdlRoundTripKeepsEveryField) {
+  control::Mission m;
+  m.sigma_star = {0.1, -0.2};
+  m.gamma_star = 0.04;
+  m.formation_enabled = false;
+  m.formation_radius_m = 0.7;
+  m.v_nav_m_s = {0.05, -0.01};
+  m.k_p_1_s = {1.0, 2.0, 3.0};
+  m.k_s_1_s = 0.5;
+  m.scheme = control::Scheme::kScheme2Adaptive;
+  m.w_A = {1.0, 2.0, 4.0};
+  m.w_G = 3.0;
+  m.k_oa_s_m = 2.5;
+  coop::MissionSettings msg;
+  mission_to_idl(m, msg);
+  const control::Mission back = mission_from_idl(msg);
+  EXPECT_EQ(back.sigma_star, m.sigma_star);
+  EXPECT_EQ(back.gamma_star, m.gamma_star);
+  EXPECT_EQ(back.formation_enabled, m.formation_enabled);
+  EXPECT_EQ(back.formation_radius_m, m.formation_radius_m);
+  EXPECT_EQ(back.v_nav_m_s, m.v_nav_m_s);
+  EXPECT_EQ(back.k_p_1_s, m.k_p_1_s);
+  EXPECT_EQ(back.k_s_1_s, m.k_s_1_s);
+  EXPECT_EQ(back.scheme, m.scheme);
+  EXPECT_EQ(back.w_A, m.w_A);
+  EXPECT_EQ(back.w_G, m.w_G);
+  EXPECT_EQ(back.k_oa_s_m, m.k_oa_s_m);
+}
+
+}  // namespace
+}  // namespace coop::controller
