@@ -4,7 +4,7 @@ target_include_directories(coop_coopctl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(coop_coopctl_core PUBLIC coop_scenario)
 coop_project_target(coop_coopctl_core)
 
-add_library(coop_coopctl_report STATIC report.cpp)
+add_library(coop_coopctl_report STATIC report.cpp compare.cpp)
 target_include_directories(coop_coopctl_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(coop_coopctl_report PUBLIC coop_mcap coop_idl coop_proto)
 coop_project_target(coop_coopctl_report)

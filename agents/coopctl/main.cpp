@@ -21,6 +21,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "compare.hpp"
 #include "coop/dds/participant.hpp"
 #include "coop/dds/reader.hpp"
 #include "coop/dds/topics.hpp"
@@ -52,6 +53,7 @@ int usage(int code) {
       "  mission [show] [changes]    show / change the mission live (--scheme 2a ...)\n"
       "  report RUN_DIR|FILE.mcap    summary.json + PNG plots (into RUN_DIR/report)\n"
       "  export RUN_DIR|FILE.mcap --csv DIR [--topics a,b]  one CSV per topic\n"
+      "  compare RUN_A RUN_B [--labels A,B] [--out DIR]  two runs side by side (table, plot)\n"
       "launch/plan options: --time-mode realtime|lockstep, --duration S, --out DIR,\n"
       "  --domain N, --profile NAME, --log-level L, --bin-dir DIR, --restart-delay S\n",
       code == 0 ? stdout : stderr);
@@ -172,6 +174,64 @@ int export_csv(int argc, char** argv) {
     std::fprintf(stderr, "coopctl export: %s: %s\n", in.c_str(), e.what());
     return 1;
   }
+}
+
+/// coopctl compare RUN_A RUN_B [--labels A,B] [--out DIR]
+int compare(int argc, char** argv) {
+  coop::runtime::setup_logging("coopctl", spdlog::level::info);
+  std::string labels_arg;
+  std::string out;
+  coop::runtime::OptionParser parser("coopctl compare RUN_A RUN_B");
+  parser.add("labels", "names of the two runs in the table (default: their scenarios)",
+             &labels_arg);
+  parser.add("out", "folder for compare.md and compare.png (default RUN_A/compare)", &out);
+  try {
+    if (!parser.parse(argc, argv)) {
+      std::fputs(parser.usage().c_str(), stdout);
+      return 0;
+    }
+  } catch (const coop::runtime::OptionError& e) {
+    std::fprintf(stderr, "coopctl compare: %s\n", e.what());
+    return 2;
+  }
+  if (parser.positional().size() != 2) {
+    std::fprintf(stderr, "usage: coopctl compare RUN_A RUN_B [--labels A,B] [--out DIR]\n");
+    return 2;
+  }
+  std::vector<std::string> labels;
+  std::stringstream list(labels_arg);
+  for (std::string l; std::getline(list, l, ',');) labels.push_back(l);
+  if (!labels.empty() && labels.size() != 2) {
+    std::fprintf(stderr, "coopctl compare: --labels needs two names\n");
+    return 2;
+  }
+  std::vector<coop::coopctl::RunSeries> runs(2);
+  std::vector<coop::summary::RunSummary> sums(2);
+  std::vector<coop::coopctl::RunFigures> figures;
+  for (std::size_t k = 0; k < 2; ++k) {
+    const std::string target = parser.positional()[k];
+    const fs::path in =
+        fs::is_directory(target) ? fs::path(target) / "recording.mcap" : fs::path(target);
+    try {
+      runs[k] = coop::coopctl::load_run(in.string());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "coopctl compare: %s: %s\n", in.c_str(), e.what());
+      return 1;
+    }
+    for (const auto& w : runs[k].warnings) spdlog::warn("{}: {}", in.string(), w);
+    sums[k] = coop::coopctl::summarize(runs[k]);
+    figures.push_back(coop::coopctl::run_figures(labels.empty() ? runs[k].scenario : labels[k],
+                                                 runs[k], sums[k]));
+  }
+  if (out.empty()) {
+    const std::string a = parser.positional()[0];
+    out = ((fs::is_directory(a) ? fs::path(a) : fs::path(a).parent_path()) / "compare").string();
+  }
+  const auto files =
+      coop::coopctl::write_comparison(figures, {&runs[0], &runs[1]}, {&sums[0], &sums[1]}, out);
+  std::printf("%s\ncomparison: %s (%zu files)\n", coop::coopctl::comparison_table(figures).c_str(),
+              fs::absolute(out).c_str(), files.size());
+  return 0;
 }
 
 void print_plan(const std::vector<ProcessSpec>& plan) {
@@ -419,6 +479,9 @@ int main(int argc, char** argv) {
   }
   if (cmd == "export") {
     return export_csv(argc - 1, argv + 1);
+  }
+  if (cmd == "compare") {
+    return compare(argc - 1, argv + 1);
   }
   if (cmd == "report") {
     if (argc != 3) {

@@ -56,7 +56,7 @@ coop_add_dds_test(robot_agents_test process SERIAL SOURCES robot_agents_test.cpp
                   DEPENDS coop_sim coop_uav coop_ugv truth_dump)
 
 # The whole team through coopctl (label "team": minutes, not seconds).
-coop_add_dds_test(team_test team SERIAL SOURCES team_test.cpp LIBS coop_dds
+coop_add_dds_test(team_test team SERIAL SOURCES team_test.cpp LIBS coop_dds coop_proto
                   DEPENDS coopctl coop_sim coop_controller coop_weighting coop_mission coop_uav
                           coop_ugv coop_localizer coop_record)
 target_compile_definitions(team_test PRIVATE COOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -16,8 +16,11 @@
 
 #include <gtest/gtest.h>
 
+#include <google/protobuf/util/json_util.h>
+
 #include "coop/dds/participant.hpp"
 #include "coop/dds/reader.hpp"
+#include "run_summary.pb.h"
 #include "support/process.hpp"
 
 #ifndef COOP_SOURCE_DIR
@@ -225,6 +228,48 @@ TEST(Team, PaperSim1ErrorDecaysAtKpInBothSchemesAndSchemeOneCostsTheUavMore) {
   EXPECT_NEAR(slope2, -1.0, 0.1);
   EXPECT_GT(speed1, speed2);
   EXPECT_NEAR(speed1 / speed2, 3.38, 0.3) << "control.md section 13";
+}
+
+/// The run's key figures, as `coopctl report` wrote them.
+summary::RunSummary read_summary(const std::string& run_dir) {
+  std::ifstream in(run_dir + "/report/summary.json");
+  const std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  summary::RunSummary s;
+  EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(json, &s).ok()) << json;
+  return s;
+}
+
+// paper_gazebo (full quadrotor and differential-drive dynamics, noisy sensors, wind) in lockstep:
+// the paper's Fig. 4 behaviour within the bounds stated in the README.
+TEST(Team, PaperGazeboInLockstepKeepsThePrimaryTaskThroughTheAvoidance) {
+  const int domain = unique_domain();
+  const std::string out = "/tmp/coop-team-gazebo-" + std::to_string(getpid());
+  Process ctl({bin("agents/coopctl/coopctl"), "launch", scenario("paper_gazebo"), "--domain",
+               std::to_string(domain), "--out", out, "--time-mode", "lockstep"});
+  const auto rc = ctl.wait(300s);
+  ASSERT_TRUE(rc.has_value()) << "coopctl did not finish";
+  ASSERT_EQ(*rc, 0) << ctl.stdout_text() << ctl.stderr_text();
+  const summary::RunSummary s = read_summary(out);
+  const double e0 = s.ep_norm_initial();
+  std::printf(
+      "paper_gazebo: |e_p| %.3g -> %.3g, OA %.2f-%.2f s, max |e_p| in OA %.3g, max |e_s| in OA "
+      "%.3g, e_s recovery %.2f s, min clearance %.3f m\n",
+      e0, s.ep_norm_final(), s.oa_windows(0).start_s(), s.oa_windows(0).end_s(),
+      s.ep_norm_max_during_oa(), s.es_norm_max_during_oa(), s.es_recovery_time_s(),
+      s.min_obstacle_clearance_m());
+  EXPECT_NEAR(e0, 0.153, 0.01);
+  EXPECT_LT(s.ep_norm_final(), 0.1 * e0) << "converged to the noise floor";
+  ASSERT_GE(s.oa_windows_size(), 1);
+  // One main avoidance window like the paper's (short flickers at its end may add others).
+  const auto& w = s.oa_windows(0);
+  EXPECT_NEAR(w.start_s(), 13.8, 3.0);
+  EXPECT_GT(w.end_s() - w.start_s(), 8.0);
+  EXPECT_LT(s.ep_norm_max_during_oa(), 0.15 * e0) << "compensation with noisy estimates";
+  EXPECT_GT(s.es_norm_max_during_oa(), 10.0 * s.es_norm_final()) << "the formation bends";
+  EXPECT_GE(s.es_recovery_time_s(), 0.0) << "and re-forms";
+  EXPECT_LT(s.es_recovery_time_s(), 25.0);
+  EXPECT_GT(s.min_obstacle_clearance_m(), 0.02) << "no contact with the obstacle";
+  EXPECT_EQ(s.rejected_inputs(), 0u);
 }
 
 TEST(Team, KilledUgvLeavesTheTeamAndItsRestartRejoinsTheLockstepAndTheTask) {
