@@ -11,7 +11,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kMaxStepS = 0.05;
-constexpr int kHeightInitSamples = 25;  // 0.5 s of the altimeter at 50 Hz
+constexpr int kHeightInitSamples = 25;     // 0.5 s of the altimeter at 50 Hz
+constexpr int kStartVelocitySamples = 10;  // 0.2 s of the velocity sensor at 50 Hz
 
 bool finite(double v) { return std::isfinite(v); }
 bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
@@ -108,6 +109,7 @@ void validate(const AutopilotConfig& c) {
   check_positive("gains.velocity_p_1_s", g.velocity_p_1_s);
   check_non_negative("gains.velocity_i_1_s2", g.velocity_i_1_s2);
   check_non_negative("gains.height_p_1_s", g.height_p_1_s);
+  check_non_negative("gains.position_p_1_s", g.position_p_1_s);
   check_range("gains.reference_bandwidth_rad_s", g.reference_bandwidth_rad_s, 0.1, 50.0);
   check_non_negative("gains.feedforward_lead_s", g.feedforward_lead_s);
   if (g.feedforward_lead_s.maxCoeff() > 1.0) {
@@ -133,6 +135,7 @@ void validate(const AutopilotConfig& c) {
   check_positive("limits.max_rate_rad_s", l.max_rate_rad_s);
   check_non_negative("limits.max_velocity_integral_m_s2", l.max_velocity_integral_m_s2);
   check_positive("limits.max_height_error_m", l.max_height_error_m);
+  check_positive("limits.max_position_error_m", l.max_position_error_m);
   check_positive("limits.max_yaw_error_rad", l.max_yaw_error_rad);
 
   const double max_thrust_n = l.max_thrust_fraction * 4.0 * a.thrust_coefficient_n_s2 *
@@ -366,6 +369,8 @@ const AutopilotOutput& Autopilot::step(double now_s) {
   if (!initialized_) {
     reference_velocity_m_s_ = velocity_.velocity_m_s;
     reference_accel_m_s2_.setZero();
+    start_velocity_samples_ = 1;
+    start_velocity_stamp_s_ = velocity_.stamp_s;
     yaw_ref_rad_ = yaw_of(imu_.attitude);
     integral_m_s2_.setZero();
     initialized_ = true;
@@ -397,21 +402,35 @@ const AutopilotOutput& Autopilot::step(double now_s) {
         Eigen::Quaterniond(Eigen::AngleAxisd(yaw_of(imu_.attitude), Eigen::Vector3d::UnitZ()));
     out.tilt_setpoint_rad = 0.0;
     height_ref_valid_ = false;
+    position_ref_valid_ = false;
+    out.position_error_m.setZero();
     out.rotor_speed_rad_s = mixer_.mix(out.thrust_n, out.torque_n_m, &out.mixer);
     return out;
   }
 
   // Reference model: critically damped second order toward the target, acceleration-limited
-  // (semi-implicit Euler); its acceleration is fed forward.
-  const double w = config_.gains.reference_bandwidth_rad_s;
-  const Eigen::Vector3d jerk_m_s3 =
-      w * w * (out.velocity_target_m_s - reference_velocity_m_s_) - 2.0 * w * reference_accel_m_s2_;
+  // (semi-implicit Euler); its acceleration is fed forward. At start-up it holds the mean of the
+  // first kStartVelocitySamples velocity samples (one sample's noise would otherwise set where
+  // the position and height references come to rest).
   const Eigen::Vector3d previous_accel = reference_accel_m_s2_;
-  reference_accel_m_s2_ += jerk_m_s3 * dt_s;
-  const double max_ref_accel = config_.limits.max_reference_acceleration_m_s2;
-  clamp_horizontal(reference_accel_m_s2_, max_ref_accel);
-  reference_accel_m_s2_.z() = std::clamp(reference_accel_m_s2_.z(), -max_ref_accel, max_ref_accel);
-  reference_velocity_m_s_ += reference_accel_m_s2_ * dt_s;
+  if (start_velocity_samples_ < kStartVelocitySamples) {
+    if (out.velocity_fresh && velocity_.stamp_s != start_velocity_stamp_s_) {
+      ++start_velocity_samples_;
+      start_velocity_stamp_s_ = velocity_.stamp_s;
+      reference_velocity_m_s_ += (velocity_.velocity_m_s - reference_velocity_m_s_) /
+                                 static_cast<double>(start_velocity_samples_);
+    }
+  } else {
+    const double w = config_.gains.reference_bandwidth_rad_s;
+    const Eigen::Vector3d jerk_m_s3 = w * w * (out.velocity_target_m_s - reference_velocity_m_s_) -
+                                      2.0 * w * reference_accel_m_s2_;
+    reference_accel_m_s2_ += jerk_m_s3 * dt_s;
+    const double max_ref_accel = config_.limits.max_reference_acceleration_m_s2;
+    clamp_horizontal(reference_accel_m_s2_, max_ref_accel);
+    reference_accel_m_s2_.z() =
+        std::clamp(reference_accel_m_s2_.z(), -max_ref_accel, max_ref_accel);
+    reference_velocity_m_s_ += reference_accel_m_s2_ * dt_s;
+  }
   // Feed-forward: the reference acceleration, led by the attitude loop's lag (the jerk actually
   // realized after the acceleration limit).
   Eigen::Vector3d reference_accel_m_s2 = reference_accel_m_s2_;
@@ -435,6 +454,7 @@ const AutopilotOutput& Autopilot::step(double now_s) {
   Eigen::Vector3d accel_m_s2;
   if (out.velocity_fresh) {
     Eigen::Vector3d setpoint = reference_velocity_m_s_;
+    double height_error_m = 0.0;
     const bool use_height = out.altimeter_fresh && config_.gains.height_p_1_s > 0.0;
     if (use_height) {
       if (!height_ref_valid_) {
@@ -456,13 +476,35 @@ const AutopilotOutput& Autopilot::step(double now_s) {
       // Anti-windup: keep the reference within max_err of the measurement.
       height_offset_m_ = altimeter_.height_m + err - reference_climb_m_;
       setpoint.z() += config_.gains.height_p_1_s * err;
+      height_error_m = err;
     } else {
       height_ref_valid_ = false;
     }
+    if (config_.gains.position_p_1_s > 0.0) {
+      if (!position_ref_valid_) {
+        position_error_m_.setZero();
+        position_ref_valid_ = true;
+      }
+      position_error_m_ +=
+          (reference_velocity_m_s_.head<2>() - velocity_.velocity_m_s.head<2>()) * dt_s;
+      // Anti-windup: keep the reference within max_position_error_m of the estimate.
+      const double max_err = config_.limits.max_position_error_m;
+      const double n = position_error_m_.norm();
+      if (n > max_err) {
+        position_error_m_ *= max_err / n;
+      }
+      setpoint.head<2>() += config_.gains.position_p_1_s * position_error_m_;
+    }
+    out.position_error_m = position_error_m_;
     out.velocity_setpoint_m_s = setpoint;
     const Eigen::Vector3d error = setpoint - velocity_.velocity_m_s;
+    const Eigen::Vector3d& k_i = config_.gains.velocity_i_1_s2;
     accel_m_s2 =
         config_.gains.velocity_p_1_s.cwiseProduct(error) + integral_m_s2_ + reference_accel_m_s2;
+    // Vertically the integral acts on the altimeter's height error instead of the dead-reckoned
+    // one (the integral of the vertical velocity error), which random-walks with the velocity
+    // sensor's noise: K_i (e_h + K_h integral e_h), the same loop with the altimeter in place.
+    accel_m_s2.z() += k_i.z() * height_error_m;
     if (config_.gains.drag_feedforward) {
       accel_m_s2 +=
           R *
@@ -486,7 +528,10 @@ const AutopilotOutput& Autopilot::step(double now_s) {
     out.thrust_limited = vertical_high || vertical_low;
 
     // Integral with conditional anti-windup: no integration that pushes further into a limit.
-    Eigen::Vector3d increment = config_.gains.velocity_i_1_s2.cwiseProduct(error) * dt_s;
+    Eigen::Vector3d increment = k_i.cwiseProduct(error) * dt_s;
+    if (use_height) {
+      increment.z() = k_i.z() * config_.gains.height_p_1_s * height_error_m * dt_s;
+    }
     if (out.tilt_limited && increment.head<2>().dot(wanted.head<2>()) > 0.0) {
       increment.head<2>().setZero();
     }
@@ -499,6 +544,8 @@ const AutopilotOutput& Autopilot::step(double now_s) {
     // No velocity feedback: hold the integral terms (the wind and trim estimate), level otherwise.
     out.mode = AutopilotMode::kHoldNoVelocity;
     height_ref_valid_ = false;
+    position_ref_valid_ = false;
+    out.position_error_m.setZero();
     out.velocity_setpoint_m_s = reference_velocity_m_s_;
     accel_m_s2 = integral_m_s2_;
     accel_m_s2.z() += g;
@@ -508,6 +555,7 @@ const AutopilotOutput& Autopilot::step(double now_s) {
         clamp_horizontal(accel_m_s2, accel_m_s2.z() * std::tan(config_.limits.max_tilt_rad));
   }
   out.acceleration_m_s2 = accel_m_s2;
+  out.integral_m_s2 = integral_m_s2_;
 
   // Collective thrust: the wanted acceleration projected on the current body z axis.
   const double thrust_n = m * accel_m_s2.dot(R.col(2));

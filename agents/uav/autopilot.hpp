@@ -2,7 +2,8 @@
 /// The UAV's on-board autopilot (issue 5, item 1): a cascaded Cartesian velocity controller
 ///
 ///   velocity command v_A (W) -> reference model -> velocity PI (W) + altimeter height hold
-///   -> desired acceleration (W, tilt and thrust limits) -> collective thrust + desired attitude
+///   + horizontal position hold on the dead-reckoned position -> desired acceleration (W, tilt
+///   and thrust limits) -> collective thrust + desired attitude
 ///   -> attitude P (quaternion error) -> body rates (rate limits) -> rate P -> torques (B)
 ///   -> X mixer with desaturation -> rotor speeds (FR, RL, FL, RR).
 ///
@@ -29,11 +30,17 @@ namespace coop::uav {
 /// rate P 1/s (the rate loop's torque is inertia x gain x rate error).
 struct AutopilotGains {
   Eigen::Vector3d velocity_p_1_s = Eigen::Vector3d(4.0, 4.0, 3.0);   ///< W axes
-  Eigen::Vector3d velocity_i_1_s2 = Eigen::Vector3d(8.0, 8.0, 2.0);  ///< W axes
+  Eigen::Vector3d velocity_i_1_s2 = Eigen::Vector3d(8.0, 8.0, 3.0);  ///< W axes
   /// Height hold from the altimeter: the height reference integrates the commanded vertical
   /// velocity and its error (clamped) adds height_p x error to the vertical velocity setpoint.
   /// 0 disables it.
-  double height_p_1_s = 1.0;
+  double height_p_1_s = 1.5;
+  /// Horizontal position hold on the agent's own estimate: the position reference integrates
+  /// the reference model's horizontal velocity, the estimate integrates the velocity sensor, and
+  /// their difference (clamped) adds position_p x difference to the horizontal velocity setpoint.
+  /// Through the velocity integral it also gets integral action, so a steady wind leaves no
+  /// position offset. 0 disables it (a pure velocity loop).
+  double position_p_1_s = 0.3;
   /// Natural frequency of the critically damped second-order reference model that shapes the
   /// velocity command (its acceleration is fed forward), rad/s. It turns a step into a smooth
   /// ramp the attitude loop can follow, so the PI loop does not wind up and overshoot.
@@ -66,7 +73,9 @@ struct AutopilotLimits {
   Eigen::Vector3d max_rate_rad_s = Eigen::Vector3d(3.5, 3.5, 2.0);  ///< body rate command clamp
   double max_velocity_integral_m_s2 = 3.0;  ///< |each integral term| (anti-windup)
   double max_height_error_m = 0.3;          ///< height reference kept this close (anti-windup)
-  double max_yaw_error_rad = 0.5;           ///< yaw reference kept this close (anti-windup)
+  /// Horizontal position reference kept this close to the estimate (anti-windup), m.
+  double max_position_error_m = 0.3;
+  double max_yaw_error_rad = 0.5;  ///< yaw reference kept this close (anti-windup)
 };
 
 /// Staleness. An input older than its timeout (sim time) is stale.
@@ -196,8 +205,12 @@ struct AutopilotOutput {
   Eigen::Vector3d velocity_target_m_s = Eigen::Vector3d::Zero();     ///< clamped command or 0, W
   Eigen::Vector3d reference_velocity_m_s = Eigen::Vector3d::Zero();  ///< reference model, W
   Eigen::Vector3d reference_accel_m_s2 = Eigen::Vector3d::Zero();    ///< its derivative, W
-  Eigen::Vector3d velocity_setpoint_m_s = Eigen::Vector3d::Zero();   ///< incl. height hold, W
-  Eigen::Vector3d acceleration_m_s2 = Eigen::Vector3d::Zero();       ///< desired, incl. gravity, W
+  Eigen::Vector3d velocity_setpoint_m_s = Eigen::Vector3d::Zero();   ///< incl. holds, W
+  /// Horizontal position reference minus the dead-reckoned estimate (clamped), W x, y, m.
+  Eigen::Vector2d position_error_m = Eigen::Vector2d::Zero();
+  Eigen::Vector3d acceleration_m_s2 = Eigen::Vector3d::Zero();  ///< desired, incl. gravity, W
+  /// The integral terms (wind and trim estimate), W, m/s^2.
+  Eigen::Vector3d integral_m_s2 = Eigen::Vector3d::Zero();
   Eigen::Quaterniond attitude_setpoint = Eigen::Quaterniond::Identity();  ///< B_d -> W
   double thrust_n = 0.0;                                                  ///< collective, along z_B
   Eigen::Vector3d rate_setpoint_rad_s = Eigen::Vector3d::Zero();          ///< B
@@ -273,6 +286,10 @@ class Autopilot {
 
   bool initialized_ = false;  ///< reference states set from the first full sensor set
   bool height_ref_valid_ = false;
+  bool position_ref_valid_ = false;
+  // Horizontal position reference (integral of the reference velocity) minus the estimate
+  // (integral of the velocity sensor, each sample held until the next), W x, y.
+  Eigen::Vector2d position_error_m_ = Eigen::Vector2d::Zero();
   double last_step_s_ = 0.0;
   Eigen::Vector3d reference_velocity_m_s_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d reference_accel_m_s2_ = Eigen::Vector3d::Zero();
@@ -285,6 +302,9 @@ class Autopilot {
   int height_samples_ = 0;
   double height_stamp_s_ = 0.0;
   double yaw_ref_rad_ = 0.0;
+  // Velocity samples averaged into the reference velocity at start-up, and the latest one's stamp.
+  int start_velocity_samples_ = 0;
+  double start_velocity_stamp_s_ = 0.0;
 
   RejectCounts rejected_;
   AutopilotOutput output_;

@@ -13,3 +13,16 @@ coop_add_unit_test(coop_localizer_test
     scenario.cpp
     scenario_test.cpp
   LIBS coop_localizer_core)
+
+# The localizer on the simulator's data: the shipped noisy scenario run by the simulator model
+# library, the UAV flown by the real autopilot and the UGVs driven by the real on-board driver
+# (whose odometry the localizer reads). Still no DDS.
+if(TARGET coop_sim_scenario AND TARGET coop_uav_core AND TARGET coop_ugv_core)
+  coop_add_unit_test(coop_localizer_sim_test
+    SOURCES
+      scenario.cpp
+      sim_team_test.cpp
+    LIBS coop_localizer_core coop_sim_scenario coop_uav_core coop_ugv_core)
+  target_compile_definitions(coop_localizer_sim_test PRIVATE
+    COOP_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/launch_scripts/scenarios")
+endif()

@@ -44,6 +44,9 @@ TEST(AutopilotConfig, BadFieldsAreRefusedByName) {
       {"gains.reference_bandwidth_rad_s",
        [](AutopilotConfig& c) { c.gains.reference_bandwidth_rad_s = 0.0; }},
       {"gains.rate_p_1_s", [](AutopilotConfig& c) { c.gains.rate_p_1_s.z() = kNaN; }},
+      {"gains.position_p_1_s", [](AutopilotConfig& c) { c.gains.position_p_1_s = -0.1; }},
+      {"limits.max_position_error_m",
+       [](AutopilotConfig& c) { c.limits.max_position_error_m = 0.0; }},
       {"limits.max_tilt_rad", [](AutopilotConfig& c) { c.limits.max_tilt_rad = 1.5; }},
       {"limits.max_thrust_fraction",
        [](AutopilotConfig& c) { c.limits.max_thrust_fraction = 0.3; }},  // cannot lift 1.2 g

@@ -164,25 +164,32 @@ struct HoverCase {
 
 class AutopilotHover : public ::testing::TestWithParam<HoverCase> {};
 
-TEST_P(AutopilotHover, DriftBelow10cmOver30sInGustyWindWithIdealSensors) {
+TEST_P(AutopilotHover, DriftBelow3cmOver30sInGustyWindWithIdealSensors) {
   const HoverCase& c = GetParam();
-  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
     const HoverFigures f = hover(c.control_hz, c.tick_hz, false, seed);
     std::printf(
         "[hover ideal sensors %s seed %llu] max drift %.3f m, final %.3f m, peak wind "
         "%.2f m/s\n",
         c.name, static_cast<unsigned long long>(seed), f.max_drift_m, f.final_drift_m,
         f.max_wind_m_s);
-    EXPECT_LT(f.max_drift_m, 0.1) << "seed " << seed;
+    EXPECT_LT(f.max_drift_m, 0.03) << "seed " << seed;
   }
 }
 
 // With the default velocity sensor (0.05 m/s white noise at 50 Hz) the position of any loop
-// that holds velocity by it random-walks by sigma = 0.05 m/s x sqrt(0.02 s x 30 s) = 0.039 m per
-// horizontal axis over 30 s: that part is the sensor's, the rest is the autopilot's.
+// that holds velocity (or a position dead-reckoned from it) by that sensor random-walks by
+// sigma = 0.05 m/s x sqrt(0.02 s x 30 s) = 0.039 m per horizontal axis over 30 s. That part is
+// the sensor's: it is the integral of the sensor's own noise, the same whatever the controller
+// does, and the accelerometer cannot remove it (it tells velocity changes, not the velocity's
+// mean). For 10 seeds it reaches 0.040 .. 0.146 m, so "below 0.1 m" is asserted for every seed
+// where the sensor leaves the autopilot room for its own share, and the autopilot's share (the
+// drift not explained by that integral) is asserted for every seed.
 TEST_P(AutopilotHover, DriftOver30sInGustyWindWithDefaultNoiseIsSensorLimited) {
   const HoverCase& c = GetParam();
   constexpr int kSeeds = 10;
+  constexpr double kRequirementM = 0.1;
+  constexpr double kAutopilotShareM = 0.05;  // seeds 1-10: 0.026 .. 0.037 m
   std::vector<double> drifts;
   int below = 0;
   for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
@@ -193,18 +200,21 @@ TEST_P(AutopilotHover, DriftOver30sInGustyWindWithDefaultNoiseIsSensorLimited) {
         "wind %.2f m/s\n",
         c.name, static_cast<unsigned long long>(seed), f.max_drift_m, f.final_drift_m,
         f.sensor_floor_m, f.max_attributable_m, f.max_wind_m_s);
-    EXPECT_LT(f.max_attributable_m, 0.07) << "seed " << seed;
-    EXPECT_LT(f.max_drift_m, 0.2) << "seed " << seed;
+    EXPECT_LT(f.max_attributable_m, kAutopilotShareM) << "seed " << seed;
+    // Every seed: below 0.1 m, or, where the sensor's own integrated error already takes it
+    // there, no more than the autopilot's share beyond that error.
+    EXPECT_LT(f.max_drift_m, std::max(kRequirementM, f.sensor_floor_m + kAutopilotShareM))
+        << "seed " << seed << ": sensor floor " << f.sensor_floor_m << " m";
     drifts.push_back(f.max_drift_m);
-    below += f.max_drift_m < 0.1 ? 1 : 0;
+    below += f.max_drift_m < kRequirementM ? 1 : 0;
   }
   std::sort(drifts.begin(), drifts.end());
   const double median = 0.5 * (drifts[kSeeds / 2 - 1] + drifts[kSeeds / 2]);
-  std::printf("[hover noisy %s] %d of %d seeds below 0.1 m, median max drift %.3f m\n", c.name,
-              below, kSeeds, median);
+  std::printf("[hover noisy %s] %d of %d seeds below 0.1 m, median max drift %.3f m, max %.3f m\n",
+              c.name, below, kSeeds, median, drifts.back());
   RecordProperty("median_max_drift_m", std::to_string(median));
-  EXPECT_LT(median, 0.1);
-  EXPECT_GE(below, 7);
+  RecordProperty("seeds_below_0_1_m", std::to_string(below));
+  EXPECT_LT(median, 0.07);
 }
 
 INSTANTIATE_TEST_SUITE_P(Wind, AutopilotHover,
@@ -213,6 +223,89 @@ INSTANTIATE_TEST_SUITE_P(Wind, AutopilotHover,
                          [](const ::testing::TestParamInfo<HoverCase>& info) {
                            return std::string(info.param.name);
                          });
+
+// --- position hold --------------------------------------------------------------------------
+
+// The horizontal position reference integrates the commanded (reference-model) velocity and the
+// velocity integral carries the wind, so a steady wind leaves no position offset and a velocity
+// command moves the UAV by its integral. Ideal sensors: the dead-reckoned position is then the
+// true one, and these figures are the controller's alone.
+struct WindOffset {
+  double at_5s_m = 0.0;
+  double at_20s_m = 0.0;
+};
+
+/// 20 s of zero command in a steady 1.8 m/s wind, ideal sensors: the horizontal distance from
+/// the held reference, in true coordinates (the true position when the autopilot starts plus the
+/// integral of its reference velocity, which starts from the measured velocity).
+WindOffset steady_wind_offset(const AutopilotConfig& config) {
+  FlightOptions o;
+  o.wind.mean_m_s = Eigen::Vector3d(1.5, -1.0, 0.0);
+  Flight flight(o, config);
+  bool started = false;
+  Eigen::Vector3d reference = Eigen::Vector3d::Zero();
+  double last_t = 0.0;
+  WindOffset f;
+  flight.run(
+      20.0,
+      [](double, VelocityCommand& c) {
+        c.velocity_m_s.setZero();
+        return true;
+      },
+      [&](const FlightSample& s) {
+        if (!s.output->valid) {
+          return;
+        }
+        if (!started) {
+          reference = s.truth->position_m;
+          started = true;
+        } else {
+          reference += s.output->reference_velocity_m_s * (s.t_s - last_t);
+        }
+        last_t = s.t_s;
+        if (std::abs(s.t_s - 5.0) < 1e-9) {
+          f.at_5s_m = (s.truth->position_m - reference).head<2>().norm();
+        }
+      });
+  f.at_20s_m = (flight.world().uav_state().position_m - reference).head<2>().norm();
+  return f;
+}
+
+TEST(AutopilotPositionHold, SteadyWindLeavesNoPositionOffset) {
+  const WindOffset hold = steady_wind_offset(AutopilotConfig{});
+  AutopilotConfig velocity_only;
+  velocity_only.gains.position_p_1_s = 0.0;
+  const WindOffset pi = steady_wind_offset(velocity_only);
+  std::printf(
+      "[steady wind 1.8 m/s] offset from the held position %.4f m at 5 s, %.4f m at 20 s "
+      "(velocity PI alone: %.4f m, %.4f m)\n",
+      hold.at_5s_m, hold.at_20s_m, pi.at_5s_m, pi.at_20s_m);
+  EXPECT_LT(hold.at_5s_m, 0.015);
+  EXPECT_LT(hold.at_20s_m, 0.002);
+  // Without the position loop the integral holds the wind at an offset of
+  // (drag x wind / m) / K_i = 0.29 / 8 = 0.036 m.
+  EXPECT_GT(pi.at_20s_m, 0.025);
+}
+
+TEST(AutopilotPositionHold, AVelocityCommandMovesTheUavByItsIntegral) {
+  FlightOptions o;
+  o.wind.mean_m_s = Eigen::Vector3d(0.5, 0.5, 0.0);
+  Flight flight(o);
+  const Eigen::Vector3d start = flight.world().uav_state().position_m;
+  flight.run(12.0, [](double t, VelocityCommand& c) {
+    c.velocity_m_s.setZero();
+    if (t >= 2.0 && t < 4.0) {
+      c.velocity_m_s = Eigen::Vector3d(1.0, -0.5, 0.0);  // 2 m along x, -1 m along y
+    }
+    return true;
+  });
+  const Eigen::Vector3d moved = flight.world().uav_state().position_m - start;
+  std::printf("[command integral (2, -1, 0) m] moved (%.4f, %.4f, %.4f) m\n", moved.x(), moved.y(),
+              moved.z());
+  EXPECT_NEAR(moved.x(), 2.0, 0.01);
+  EXPECT_NEAR(moved.y(), -1.0, 0.01);
+  EXPECT_NEAR(moved.z(), 0.0, 0.01);
+}
 
 // --- limits ------------------------------------------------------------------------------------
 
