@@ -1,5 +1,5 @@
 # coopctl: launch, supervise, inspect. The plan and the supervisor are DDS-free libraries.
-add_library(coop_coopctl_core STATIC team_plan.cpp supervisor.cpp)
+add_library(coop_coopctl_core STATIC team_plan.cpp supervisor.cpp faults.cpp)
 target_include_directories(coop_coopctl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(coop_coopctl_core PUBLIC coop_scenario)
 coop_project_target(coop_coopctl_core)
@@ -14,7 +14,7 @@ add_library(coop_coopctl_rate STATIC rate_meter.cpp)
 target_include_directories(coop_coopctl_rate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 coop_project_target(coop_coopctl_rate)
 
-add_executable(coopctl main.cpp topic_tools.cpp mission_cmd.cpp)
+add_executable(coopctl main.cpp topic_tools.cpp mission_cmd.cpp kill_cmd.cpp)
 target_link_libraries(coopctl PRIVATE coop_coopctl_core coop_coopctl_report coop_coopctl_rate
                                       coop_mission_io coop_dds coop_idl coop_mcap coop_runtime)
 coop_project_target(coopctl)

@@ -25,11 +25,15 @@
 #include "coop/dds/participant.hpp"
 #include "coop/dds/reader.hpp"
 #include "coop/dds/topics.hpp"
+#include "coop/dds/writer.hpp"
 #include "coop/mcap/csv_export.hpp"
+#include "coop/runtime/clock.hpp"
 #include "coop/runtime/logging.hpp"
 #include "coop/runtime/options.hpp"
 #include "coop/runtime/stop.hpp"
 #include "coop/scenario/scenario.hpp"
+#include "faults.hpp"
+#include "kill_cmd.hpp"
 #include "mission_cmd.hpp"
 #include "report.hpp"
 #include "supervisor.hpp"
@@ -54,6 +58,8 @@ int usage(int code) {
       "  report RUN_DIR|FILE.mcap    summary.json + PNG plots (into RUN_DIR/report)\n"
       "  export RUN_DIR|FILE.mcap --csv DIR [--topics a,b]  one CSV per topic\n"
       "  compare RUN_A RUN_B [--labels A,B] [--out DIR]  two runs side by side (table, plot)\n"
+      "  kill ROLE[:ID]|NAME [--signal KILL|TERM|STOP|CONT] [--restart-after S] [--domain D]\n"
+      "                              inject a fault into the team a launch is running\n"
       "launch/plan options: --time-mode realtime|lockstep, --duration S, --out DIR,\n"
       "  --domain N, --profile NAME, --log-level L, --bin-dir DIR, --restart-delay S\n",
       code == 0 ? stdout : stderr);
@@ -280,12 +286,34 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
     std::fprintf(stderr, "coopctl: %s: %s\n", scenario_path.c_str(), e.what());
     return 1;
   }
+  const double duration_s = o.duration_s >= 0.0 ? o.duration_s : s.duration_s();
+  std::vector<coop::coopctl::FaultAction> faults;
+  try {
+    faults = coop::coopctl::fault_plan(s, plan, duration_s);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "coopctl: %s: %s\n", scenario_path.c_str(), e.what());
+    return 1;
+  }
   const std::string mode = coop::coopctl::effective_time_mode(s, o);
   std::printf("scenario '%s': %d UGV(s), %d obstacle(s), %s time, %s kinematics, domain %d\n",
               s.name().c_str(), s.ugvs_size(), s.obstacles_size(), mode.c_str(),
               s.ideal_kinematics() ? "ideal" : "full", o.domain);
   if (dry_run) {
     print_plan(plan);
+  }
+  if (!faults.empty()) {
+    std::printf("fault schedule (%zu):\n", faults.size());
+    for (const auto& f : faults) {
+      char back[48] = "";
+      if (f.restart_after_s) {
+        std::snprintf(back, sizeof(back), ", back after %.1f s", *f.restart_after_s);
+      }
+      std::printf("  t %7.2f s  %-4s %-12s%s  (%s)\n", f.at_s, f.signal.c_str(), f.target.c_str(),
+                  back, f.origin.c_str());
+    }
+    std::fflush(stdout);
+  }
+  if (dry_run) {
     return 0;
   }
   const fs::path run_dir =
@@ -347,6 +375,47 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
                                               a.header().wall_time_ns()};
       });
 
+  // Team events (coop/events, recorded with the run) and fault requests from `coopctl kill`.
+  coop::dds::Writer<coop::TeamEvent> events(*participant, coop::dds::topics::kTeamEvents);
+  std::mutex requests_mutex;
+  std::vector<coop::FaultRequest> requests;
+  std::set<std::uint32_t> seen_requests;
+  const std::int64_t launch_wall_ns = coop::runtime::wall_time_ns();
+  coop::dds::Reader<coop::FaultRequest> request_reader(
+      *participant, coop::dds::topics::kFaultRequest,
+      [&](const coop::FaultRequest& r, const eprosima::fastdds::dds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(requests_mutex);
+        // Transient local: a coopctl kill still running from before this launch replays its
+        // request; only requests sent to this launch count, once each.
+        if (r.header().wall_time_ns() >= launch_wall_ns &&
+            seen_requests.insert(r.request_id()).second) {
+          requests.push_back(r);
+        }
+      });
+  coop::TeamEvent event_msg;
+  const auto publish_event = [&](const std::string& kind, const std::string& target,
+                                 const std::string& detail) {
+    double t = 0.0;
+    {
+      std::lock_guard<std::mutex> lock(live.mutex);
+      t = live.sim_time_s;
+    }
+    event_msg.header().sim_time_s(t);
+    event_msg.kind(kind);
+    event_msg.target(target.substr(0, 32));
+    event_msg.detail(detail.substr(0, 160));
+    events.write(event_msg);
+    if (kind == "fault" || kind == "note") {
+      spdlog::warn("{} {}: {} (sim t {:.2f} s)", kind, target, detail, t);
+    }
+  };
+  std::size_t next_fault = 0;
+  const auto restart_after = [](std::optional<double> s_after) {
+    return s_after ? std::optional<std::chrono::milliseconds>(
+                         std::chrono::milliseconds(static_cast<long>(*s_after * 1000.0)))
+                   : std::nullopt;
+  };
+
   coop::coopctl::Supervisor sup(
       (run_dir / "logs").string(), 5,
       std::chrono::milliseconds(static_cast<long>(std::max(0.0, restart_delay_s) * 1000.0)));
@@ -387,6 +456,43 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
           stop.request();
         }
       }
+    }
+    // Scheduled faults at their sim time, then requests from `coopctl kill`.
+    double sim_now = 0.0;
+    {
+      std::lock_guard<std::mutex> lock(live.mutex);
+      sim_now = live.sim_time_s;
+    }
+    while (next_fault < faults.size() && faults[next_fault].at_s <= sim_now) {
+      const auto& f = faults[next_fault++];
+      if (!sup.inject(f.target, coop::coopctl::signal_number(f.signal),
+                      restart_after(f.restart_after_s), f.origin)) {
+        publish_event("note", f.target, f.origin + " fault skipped: the process is not running");
+      }
+    }
+    std::vector<coop::FaultRequest> pending;
+    {
+      std::lock_guard<std::mutex> lock(requests_mutex);
+      pending.swap(requests);
+    }
+    for (const auto& r : pending) {
+      const std::string id = "request " + std::to_string(r.request_id());
+      try {
+        const std::string target = coop::coopctl::resolve_target(plan, r.target().to_string());
+        const int sig = coop::coopctl::signal_number(r.signal().to_string());
+        if (!sup.inject(target, sig,
+                        restart_after(r.restart_after_s() >= 0.0
+                                          ? std::optional<double>(r.restart_after_s())
+                                          : std::nullopt),
+                        id + " from " + r.header().sender().to_string())) {
+          publish_event("note", target, id + " refused: the process is not running");
+        }
+      } catch (const std::invalid_argument& e) {
+        publish_event("note", r.target().to_string(), id + " refused: " + e.what());
+      }
+    }
+    for (const auto& n : sup.take_notes()) {
+      publish_event(n.kind, n.target, n.detail);
     }
     const auto now = std::chrono::steady_clock::now();
     if (!startup_checked && now - started > std::chrono::seconds(2)) {
@@ -482,6 +588,9 @@ int main(int argc, char** argv) {
   }
   if (cmd == "compare") {
     return compare(argc - 1, argv + 1);
+  }
+  if (cmd == "kill") {
+    return coop::coopctl::kill_command(argc - 1, argv + 1);
   }
   if (cmd == "report") {
     if (argc != 3) {

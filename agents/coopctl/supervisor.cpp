@@ -66,6 +66,7 @@ void Supervisor::start(const ProcessSpec& spec) {
   c.spec = spec;
   c.pid = spawn(spec);
   c.running = true;
+  notes_.push_back({"start", spec.name, "pid " + std::to_string(c.pid)});
 }
 
 std::vector<ExitEvent> Supervisor::poll() {
@@ -76,7 +77,17 @@ std::vector<ExitEvent> Supervisor::poll() {
       c.restart_pending = false;
       c.pid = spawn(c.spec);
       c.running = true;
+      notes_.push_back(
+          {"restart", name,
+           "pid " + std::to_string(c.pid) + " (restart " + std::to_string(c.restarts) + ")"});
       continue;
+    }
+    if (c.cont_at && now >= *c.cont_at) {
+      c.cont_at.reset();
+      if (c.running && c.stopped && ::kill(c.pid, SIGCONT) == 0) {
+        c.stopped = false;
+        notes_.push_back({"fault", name, "SIGCONT (end of the injected stop)"});
+      }
     }
     if (!c.running) {
       continue;
@@ -89,17 +100,28 @@ std::vector<ExitEvent> Supervisor::poll() {
     ExitEvent e;
     e.name = name;
     e.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    if (c.spec.restart && e.code != 0 && c.restarts < max_restarts_) {
+    c.stopped = false;
+    c.cont_at.reset();
+    const bool forced = c.forced_restart.has_value();
+    if (forced || (c.spec.restart && e.code != 0 && c.restarts < max_restarts_)) {
       ++c.restarts;
-      if (restart_delay_.count() <= 0) {
+      const auto delay = forced ? *c.forced_restart : restart_delay_;
+      if (delay.count() <= 0) {
         c.pid = spawn(c.spec);
         c.running = true;
+        notes_.push_back(
+            {"restart", name,
+             "pid " + std::to_string(c.pid) + " (restart " + std::to_string(c.restarts) + ")"});
       } else {
         c.restart_pending = true;
-        c.restart_at = now + restart_delay_;
+        c.restart_at = now + delay;
       }
       e.restarted = true;
     }
+    c.forced_restart.reset();
+    notes_.push_back({"exit", name,
+                      "exit code " + std::to_string(e.code) +
+                          (e.restarted ? ", restart scheduled" : ", not restarted")});
     events.push_back(e);
   }
   return events;
@@ -113,6 +135,9 @@ std::map<std::string, int> Supervisor::stop_all(std::chrono::milliseconds grace)
   for (auto& [name, c] : children_) {
     if (c.running) {
       ::kill(c.pid, SIGTERM);
+      if (c.stopped) {
+        ::kill(c.pid, SIGCONT);  // a stopped process handles SIGTERM only once continued
+      }
     }
   }
   const auto deadline = std::chrono::steady_clock::now() + grace;
@@ -156,6 +181,63 @@ bool Supervisor::signal(const std::string& name, int sig) {
     return false;
   }
   return ::kill(it->second.pid, sig) == 0;
+}
+
+bool Supervisor::inject(const std::string& name, int sig,
+                        std::optional<std::chrono::milliseconds> restart_after,
+                        const std::string& why) {
+  const auto it = children_.find(name);
+  if (it == children_.end() || !it->second.running) {
+    return false;
+  }
+  Child& c = it->second;
+  if (::kill(c.pid, sig) != 0) {
+    return false;
+  }
+  std::string detail = std::string(sigabbrev(sig)) + " to pid " + std::to_string(c.pid);
+  if (sig == SIGSTOP) {
+    c.stopped = true;
+    if (restart_after) {
+      c.cont_at = std::chrono::steady_clock::now() + *restart_after;
+      detail += ", SIGCONT after " + std::to_string(restart_after->count()) + " ms";
+    }
+  } else if (sig == SIGCONT) {
+    c.stopped = false;
+    c.cont_at.reset();
+  } else {
+    c.forced_restart = restart_after;
+    if (restart_after) {
+      detail += ", restart " + std::to_string(restart_after->count()) + " ms after its exit";
+    }
+  }
+  notes_.push_back({"fault", name, detail + (why.empty() ? "" : " (" + why + ")")});
+  return true;
+}
+
+const char* Supervisor::sigabbrev(int sig) {
+  switch (sig) {
+    case SIGKILL:
+      return "SIGKILL";
+    case SIGTERM:
+      return "SIGTERM";
+    case SIGSTOP:
+      return "SIGSTOP";
+    case SIGCONT:
+      return "SIGCONT";
+    default:
+      return "signal";
+  }
+}
+
+std::vector<SupervisorNote> Supervisor::take_notes() {
+  std::vector<SupervisorNote> out;
+  out.swap(notes_);
+  return out;
+}
+
+pid_t Supervisor::pid(const std::string& name) const {
+  const auto it = children_.find(name);
+  return it != children_.end() && it->second.running ? it->second.pid : -1;
 }
 
 bool Supervisor::running(const std::string& name) const {

@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,13 @@ struct ExitEvent {
   std::string name;
   int code = 0;            ///< exit code, or 128 + signal
   bool restarted = false;  ///< a restart is scheduled (after the restart delay)
+};
+
+/// Something the supervisor did or saw, for the team-event log (coop/events).
+struct SupervisorNote {
+  std::string kind;    ///< start | exit | restart | fault
+  std::string target;  ///< process name
+  std::string detail;
 };
 
 class Supervisor {
@@ -39,6 +47,16 @@ class Supervisor {
   std::map<std::string, int> stop_all(std::chrono::milliseconds grace);
   /// Sends `sig` to one child by agent name; false if unknown or not running.
   bool signal(const std::string& name, int sig);
+  /// Injects a fault: sends `sig` (SIGKILL, SIGTERM, SIGSTOP, SIGCONT) to one child. With
+  /// `restart_after`, a killed child is restarted that long after it exits whatever its policy,
+  /// and a stopped one gets SIGCONT that long after. Returns false (and does nothing) if the
+  /// child is unknown or not running.
+  bool inject(const std::string& name, int sig,
+              std::optional<std::chrono::milliseconds> restart_after, const std::string& why);
+  /// Everything started, seen exiting, restarted or injected since the last call.
+  std::vector<SupervisorNote> take_notes();
+  /// The pid of a running child, or -1.
+  pid_t pid(const std::string& name) const;
 
   bool running(const std::string& name) const;
   std::size_t running_count() const;
@@ -56,13 +74,18 @@ class Supervisor {
     bool running = false;
     bool restart_pending = false;
     std::chrono::steady_clock::time_point restart_at{};
+    std::optional<std::chrono::milliseconds> forced_restart;  ///< from an injected kill
+    bool stopped = false;                                     ///< SIGSTOP'ed by a fault
+    std::optional<std::chrono::steady_clock::time_point> cont_at;
   };
   pid_t spawn(const ProcessSpec& spec);
+  static const char* sigabbrev(int sig);
 
   std::string log_dir_;
   int max_restarts_;
   std::chrono::milliseconds restart_delay_;
   std::map<std::string, Child> children_;
+  std::vector<SupervisorNote> notes_;
 };
 
 }  // namespace coop::coopctl

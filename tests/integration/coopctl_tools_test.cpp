@@ -155,5 +155,55 @@ TEST(CoopctlTools, EchoHzMissionAndExportAgainstALiveTeam) {
   EXPECT_NE(text.find("nothing.mcap"), std::string::npos) << text;
 }
 
+TEST(CoopctlTools, ScheduledAndRequestedFaultsAreInjectedRecordedAndSurvived) {
+  const int domain = unique_domain();
+  const std::string d = std::to_string(domain);
+  const std::string out = "/tmp/coop-faults-" + std::to_string(getpid());
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out);
+  std::string scenario = read_file(std::string(COOP_SOURCE_DIR) +
+                                   "/launch_scripts/scenarios/paper_sim1_scheme2.txtpb");
+  // A bad target fails the launch before anything starts, naming the fault.
+  std::ofstream(out + "/bad.txtpb") << scenario << "faults { at_s: 1 target: \"gripper\" }\n";
+  auto [rc, text] = run({"launch", out + "/bad.txtpb", "--domain", d, "--out", out + "/bad"});
+  EXPECT_EQ(rc, 1) << text;
+  EXPECT_NE(text.find("faults[0]: no process 'gripper'"), std::string::npos) << text;
+  EXPECT_FALSE(std::filesystem::exists(out + "/bad/recording.mcap"));
+
+  std::ofstream(out + "/faults.txtpb")
+      << scenario << "faults { at_s: 3 target: \"ugv:3\" signal: \"STOP\" restart_after_s: 1 }\n"
+      << "faults { at_s: 6 target: \"localizer\" restart_after_s: 1 }\n";
+  Process team({coopctl(), "launch", out + "/faults.txtpb", "--domain", d, "--out", out + "/run",
+                "--duration", "16", "--time-mode", "realtime"});
+  std::this_thread::sleep_for(3s);
+  std::tie(rc, text) = run({"kill", "ugv:2", "--domain", d, "--restart-after", "1"});
+  EXPECT_EQ(rc, 0) << text;
+  EXPECT_NE(text.find("fault ugv_2"), std::string::npos) << text;
+  EXPECT_NE(text.find("SIGKILL"), std::string::npos) << text;
+  std::tie(rc, text) = run({"kill", "ugv", "--domain", d});
+  EXPECT_EQ(rc, 1) << text;
+  EXPECT_NE(text.find("refused: 'ugv' has 4 processes"), std::string::npos) << text;
+  const auto done = team.wait(120s);
+  ASSERT_TRUE(done.has_value());
+  EXPECT_EQ(*done, 0) << team.stdout_text() << team.stderr_text();
+
+  // Every fault, exit and restart is in the recording's coop/events channel.
+  std::tie(rc, text) =
+      run({"export", out + "/run", "--csv", out + "/csv", "--topics", "coop/events"});
+  ASSERT_EQ(rc, 0) << text;
+  const std::string events = read_file(out + "/csv/coop_events.csv");
+  for (const char* line : {",fault,ugv_3,\"SIGSTOP", ",fault,ugv_3,SIGCONT", ",fault,localizer,",
+                           ",exit,localizer,\"exit code 137", ",restart,localizer,",
+                           ",fault,ugv_2,\"SIGKILL", ",restart,ugv_2,", ",note,ugv,"}) {
+    EXPECT_NE(events.find(line), std::string::npos) << line << "\n" << events;
+  }
+  // The team came back: four UGVs again, no safe command, the task converged.
+  const std::string summary = read_file(out + "/run/report/summary.json");
+  const std::regex final_ep("\"ep_norm_final\": ([0-9.e-]+)");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(summary, m, final_ep)) << summary;
+  EXPECT_LT(std::stod(m[1]), 0.01) << summary;
+}
+
 }  // namespace
 }  // namespace coop::testing

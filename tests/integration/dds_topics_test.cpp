@@ -173,28 +173,56 @@ class ParticipantId : public ::testing::Test {
   std::string dir_;
 };
 
-TEST_F(ParticipantId, LiveClaimsAreExclusiveAndReleasedOnClose) {
+/// Claims every free id of `domain`; returns their descriptors.
+std::vector<int> claim_all(int domain, const std::string& dir) {
+  std::vector<int> fds;
+  for (int fd = -1; claim_participant_id(domain, dir, &fd) >= 0;) {
+    fds.push_back(fd);
+  }
+  return fds;
+}
+
+TEST_F(ParticipantId, LiveClaimsAreExclusiveAndAReleasedIdIsFreeAgain) {
   int a = -1;
+  const int id_a = claim_participant_id(7, dir_, &a);
   int b = -1;
-  EXPECT_EQ(claim_participant_id(7, dir_, &a), 0);
-  EXPECT_EQ(claim_participant_id(7, dir_, &b), 1);
-  ::close(a);
-  int c = -1;
-  EXPECT_EQ(claim_participant_id(7, dir_, &c), 0) << "a released id is free again";
+  const int id_b = claim_participant_id(7, dir_, &b);
+  ASSERT_GE(id_a, 0);
+  ASSERT_GE(id_b, 0);
+  EXPECT_NE(id_a, id_b);
+  std::vector<int> rest = claim_all(7, dir_);
+  EXPECT_EQ(rest.size(), 118u) << "ids 0..119, two taken";
+  int none = -1;
+  EXPECT_EQ(claim_participant_id(7, dir_, &none), -1) << "all held";
+  release_participant_id(a);
+  int again = -1;
+  EXPECT_EQ(claim_participant_id(7, dir_, &again), id_a) << "the only free id";
   int other_domain = -1;
-  EXPECT_EQ(claim_participant_id(8, dir_, &other_domain), 0) << "ids are per domain";
-  ::close(b);
-  ::close(c);
-  ::close(other_domain);
+  EXPECT_GE(claim_participant_id(8, dir_, &other_domain), 0) << "ids are per domain";
+  for (int fd : rest) release_participant_id(fd);
+  release_participant_id(b);
+  release_participant_id(again);
+  release_participant_id(other_domain);
+}
+
+TEST_F(ParticipantId, AnIdGivenBackIsHandedOutLast) {
+  int a = -1;
+  const int first = claim_participant_id(9, dir_, &a);
+  release_participant_id(a);
+  for (int k = 0; k < 5; ++k) {
+    int fd = -1;
+    EXPECT_NE(claim_participant_id(9, dir_, &fd), first) << "claim " << k;
+    release_participant_id(fd);
+  }
 }
 
 TEST_F(ParticipantId, SkipsIdsWhosePortsAKilledProcessLeftBehind) {
   // Domain 3: unicast ports 7400 + 750 + 10 + 2 id (discovery) and + 11 + 2 id (user data).
   std::ofstream(dir_ + "/fastrtps_port8160");  // discovery port of id 0
   std::ofstream(dir_ + "/fastrtps_port8163");  // user-data port of id 1
-  int fd = -1;
-  EXPECT_EQ(claim_participant_id(3, dir_, &fd), 2);
-  ::close(fd);
+  const std::vector<int> fds = claim_all(3, dir_);
+  EXPECT_EQ(fds.size(), 118u) << "every id but 0 and 1";
+  for (int fd : fds) release_participant_id(fd);
 }
 
 TEST_F(ParticipantId, AKilledHolderReleasesItsId) {
@@ -203,22 +231,27 @@ TEST_F(ParticipantId, AKilledHolderReleasesItsId) {
   if (child == 0) {
     int fd = -1;
     const int id = claim_participant_id(5, dir_, &fd);
-    std::ofstream(dir_ + "/claimed") << id;
+    std::ofstream(dir_ + "/claimed") << id << "\n";
     ::pause();
     std::_Exit(0);
   }
   ASSERT_TRUE(eventually([&] {
-    return std::filesystem::exists(dir_ + "/claimed") &&
-           std::filesystem::file_size(dir_ + "/claimed") > 0;
+    std::ifstream in(dir_ + "/claimed");
+    std::string line;
+    return static_cast<bool>(std::getline(in, line));
   }));
-  int fd = -1;
-  EXPECT_EQ(claim_participant_id(5, dir_, &fd), 1) << "the child holds id 0";
-  ::close(fd);
+  int child_id = -1;
+  std::ifstream(dir_ + "/claimed") >> child_id;
+  ASSERT_GE(child_id, 0);
+  std::vector<int> fds = claim_all(5, dir_);
+  EXPECT_EQ(fds.size(), 119u) << "the child holds one id";
   ::kill(child, SIGKILL);
   int status = 0;
   ::waitpid(child, &status, 0);
-  EXPECT_EQ(claim_participant_id(5, dir_, &fd), 0) << "SIGKILL released the child's claim";
-  ::close(fd);
+  int fd = -1;
+  EXPECT_EQ(claim_participant_id(5, dir_, &fd), child_id) << "SIGKILL released the child's claim";
+  release_participant_id(fd);
+  for (int f : fds) release_participant_id(f);
 }
 
 TEST_F(ParticipantId, AnUnwritableDirectoryLeavesTheChoiceToFastDds) {

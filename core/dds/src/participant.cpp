@@ -5,7 +5,11 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdlib>
+#include <utility>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -42,24 +46,39 @@ int claim_participant_id(int domain, const std::string& shm_dir, int* lock_fd) {
     struct stat st {};
     return ::stat(path.c_str(), &st) == 0;
   };
+  const auto lock_path = [&](int id) {
+    return shm_dir + "/coop_participant_d" + std::to_string(domain) + "_" + std::to_string(id) +
+           ".lock";
+  };
+  // Least recently used first: a lock file is touched when claimed and when released, so an id
+  // that a process gave up a moment ago (whose ports a peer may still hold) comes last.
+  std::vector<std::pair<std::int64_t, int>> order;
   for (int id = 0; id <= kMaxId; ++id) {
-    const std::string lock_path = shm_dir + "/coop_participant_d" + std::to_string(domain) + "_" +
-                                  std::to_string(id) + ".lock";
-    const int fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    struct stat st {};
+    const std::int64_t used =
+        ::stat(lock_path(id).c_str(), &st) == 0
+            ? static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec
+            : -1;
+    order.emplace_back(used, id);
+  }
+  std::sort(order.begin(), order.end());
+  const int base = 7400 + 250 * domain;
+  for (const auto& [used, id] : order) {
+    if (exists(shm_dir + "/fastrtps_port" + std::to_string(base + 10 + 2 * id)) ||
+        exists(shm_dir + "/fastrtps_port" + std::to_string(base + 11 + 2 * id))) {
+      continue;  // ports in use by another participant, or left behind by a killed one
+    }
+    const std::string path = lock_path(id);
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
     if (fd < 0) {
-      spdlog::debug("cannot open {}: participant id left to Fast DDS", lock_path);
+      spdlog::debug("cannot open {}: participant id left to Fast DDS", path);
       return -1;
     }
     if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
       ::close(fd);
       continue;  // a live coop process holds it
     }
-    const int base = 7400 + 250 * domain;
-    if (exists(shm_dir + "/fastrtps_port" + std::to_string(base + 10 + 2 * id)) ||
-        exists(shm_dir + "/fastrtps_port" + std::to_string(base + 11 + 2 * id))) {
-      ::close(fd);  // ports in use by another participant, or left behind by a killed one
-      continue;
-    }
+    ::futimens(fd, nullptr);
     *lock_fd = fd;
     return id;
   }
@@ -68,6 +87,13 @@ int claim_participant_id(int domain, const std::string& shm_dir, int* lock_fd) {
       "clean'): leaving the choice to Fast DDS",
       domain);
   return -1;
+}
+
+void release_participant_id(int lock_fd) {
+  if (lock_fd >= 0) {
+    ::futimens(lock_fd, nullptr);  // recently used: handed out last
+    ::close(lock_fd);
+  }
 }
 
 Participant::Participant(const ParticipantOptions& options)
@@ -127,10 +153,8 @@ Participant::Participant(const ParticipantOptions& options)
 }
 
 void Participant::release_id() {
-  if (id_lock_fd_ >= 0) {
-    ::close(id_lock_fd_);
-    id_lock_fd_ = -1;
-  }
+  release_participant_id(id_lock_fd_);
+  id_lock_fd_ = -1;
 }
 
 Participant::~Participant() {

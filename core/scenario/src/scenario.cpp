@@ -149,6 +149,40 @@ void validate(const Scenario& s, const Locator& at) {
     check(finite(value) && value >= 0.0, {{"wind", -1}, {field, -1}}, "must be >= 0");
   }
   check(finite(s.duration_s()) && s.duration_s() >= 0.0, {{"duration_s", -1}}, "must be >= 0");
+  const auto signal_ok = [](const std::string& sig) {
+    return sig.empty() || sig == "KILL" || sig == "TERM" || sig == "STOP" || sig == "CONT";
+  };
+  for (int i = 0; i < s.faults_size(); ++i) {
+    const Fault& f = s.faults(i);
+    check(finite(f.at_s()) && f.at_s() >= 0.0, {{"faults", i}, {"at_s", -1}}, "must be >= 0");
+    check(!f.target().empty(), {{"faults", i}, {"target", -1}}, "must name a process or role:id");
+    check(signal_ok(f.signal()), {{"faults", i}, {"signal", -1}},
+          "must be KILL, TERM, STOP or CONT");
+    if (f.has_restart_after_s()) {
+      check(finite(f.restart_after_s()) && f.restart_after_s() >= 0.0,
+            {{"faults", i}, {"restart_after_s", -1}}, "must be >= 0");
+    }
+  }
+  if (s.has_campaign()) {
+    const FaultCampaign& c = s.campaign();
+    const Path at = {{"campaign", -1}};
+    const auto field = [&](const char* name) {
+      Path p = at;
+      p.push_back({name, -1});
+      return p;
+    };
+    check(c.events() <= 1000, field("events"), "at most 1000 events");
+    for (int k = 0; k < c.signals_size(); ++k) {
+      check(signal_ok(c.signals(k)) && !c.signals(k).empty(), {{"campaign", -1}, {"signals", k}},
+            "must be KILL, TERM, STOP or CONT");
+    }
+    check(finite(c.start_s()) && c.start_s() >= 0.0, field("start_s"), "must be >= 0");
+    check(finite(c.end_s()) && c.end_s() >= 0.0, field("end_s"), "must be >= 0");
+    check(finite(c.min_spacing_s()) && c.min_spacing_s() >= 0.0, field("min_spacing_s"),
+          "must be >= 0");
+    check(finite(c.restart_after_s()) && c.restart_after_s() >= 0.0, field("restart_after_s"),
+          "must be >= 0");
+  }
   if (s.has_mission()) {
     const Mission& m = s.mission();
     check(finite(m.gamma_star()) && m.gamma_star() > 0.0, {{"mission", -1}, {"gamma_star", -1}},

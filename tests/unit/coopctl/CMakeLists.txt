@@ -1,5 +1,5 @@
 if(TARGET coop_coopctl_core)
-  coop_add_unit_test(coop_coopctl_test SOURCES team_plan_test.cpp supervisor_test.cpp
+  coop_add_unit_test(coop_coopctl_test SOURCES team_plan_test.cpp supervisor_test.cpp faults_test.cpp
                      LIBS coop_coopctl_core)
 endif()
 if(TARGET coop_coopctl_rate)

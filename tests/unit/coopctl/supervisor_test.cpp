@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -96,6 +97,58 @@ TEST(Supervisor, MissingExecutableIsAClearError) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/coop_ghost"), std::string::npos);
   }
+}
+
+TEST(Supervisor, InjectedKillRestartsAfterTheGivenDelayWhateverThePolicy) {
+  const std::string dir = temp_dir();
+  Supervisor s(dir);
+  s.start({"sleeper", "test", {"/bin/sleep", "30"}, false});  // policy: never restart
+  const pid_t before = s.pid("sleeper");
+  ASSERT_GT(before, 0);
+  ASSERT_TRUE(s.inject("sleeper", SIGKILL, 200ms, "test"));
+  const auto e = wait_events(s, 5s);
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].code, 128 + SIGKILL);
+  EXPECT_TRUE(e[0].restarted);
+  EXPECT_FALSE(s.running("sleeper")) << "not before the delay";
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (!s.running("sleeper") && std::chrono::steady_clock::now() < deadline) {
+    s.poll();
+    std::this_thread::sleep_for(5ms);
+  }
+  EXPECT_TRUE(s.running("sleeper"));
+  EXPECT_NE(s.pid("sleeper"), before);
+  std::vector<std::string> kinds;
+  for (const auto& n : s.take_notes()) kinds.push_back(n.kind);
+  EXPECT_EQ(kinds, (std::vector<std::string>{"start", "fault", "exit", "restart"}));
+  EXPECT_FALSE(s.inject("nobody", SIGKILL, std::nullopt, "test"));
+}
+
+TEST(Supervisor, InjectedStopIsContinuedAfterTheDelayAndStopAllEndsAStoppedChild) {
+  const std::string dir = temp_dir();
+  Supervisor s(dir);
+  s.start({"sleeper", "test", {"/bin/sleep", "30"}, false});
+  const pid_t pid = s.pid("sleeper");
+  ASSERT_TRUE(s.inject("sleeper", SIGSTOP, 150ms, "test"));
+  const auto state = [pid] {
+    std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+    std::string a, b, st;
+    in >> a >> b >> st;
+    return st;
+  };
+  std::this_thread::sleep_for(50ms);
+  EXPECT_EQ(state(), "T") << "stopped";
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (state() == "T" && std::chrono::steady_clock::now() < deadline) {
+    s.poll();
+    std::this_thread::sleep_for(5ms);
+  }
+  EXPECT_NE(state(), "T") << "continued";
+  ASSERT_TRUE(s.inject("sleeper", SIGSTOP, std::nullopt, "test"));  // stays stopped
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto codes = s.stop_all(2000ms);
+  EXPECT_EQ(codes.at("sleeper"), 128 + SIGTERM) << "SIGTERM reached it (it was continued)";
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 1500ms);
 }
 
 }  // namespace

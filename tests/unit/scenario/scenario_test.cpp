@@ -57,6 +57,25 @@ TEST(Scenario, DuplicateUgvIdRejected) {
   EXPECT_NE(e.find("ugvs[1].id: duplicate robot id 1"), std::string::npos) << e;
 }
 
+TEST(Scenario, FaultScheduleValuesAreChecked) {
+  std::string text = kGood;
+  text += "faults { at_s: 5 target: \"ugv:1\" signal: \"STOP\" restart_after_s: 1 }\n";
+  EXPECT_EQ(error_of(text), "");
+  std::string bad = kGood;
+  bad += "faults { at_s: 5 target: \"ugv:1\" signal: \"HUP\" }\n";
+  std::string e = error_of(bad);
+  EXPECT_NE(e.find("scn.txtpb:7:"), std::string::npos) << e;
+  EXPECT_NE(e.find("faults[0].signal: must be KILL, TERM, STOP or CONT"), std::string::npos) << e;
+  bad = kGood;
+  bad += "faults { at_s: -1 target: \"uav\" }\n";
+  e = error_of(bad);
+  EXPECT_NE(e.find("faults[0].at_s: must be >= 0"), std::string::npos) << e;
+  bad = kGood;
+  bad += "campaign { events: 5000 }\n";
+  e = error_of(bad);
+  EXPECT_NE(e.find("campaign.events: at most 1000 events"), std::string::npos) << e;
+}
+
 TEST(Scenario, NonPositiveGainRejected) {
   std::string text = kGood;
   text.replace(text.find("k_p { x: 1"), 10, "k_p { x: 0");

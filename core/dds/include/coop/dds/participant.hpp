@@ -100,10 +100,14 @@ class Participant {
 /// again (seen with Fast DDS 2.9 after kill -9). The claim is an flock on
 /// `<shm_dir>/coop_participant_d<domain>_<id>.lock`, released when the process exits (even by
 /// SIGKILL); an id is also skipped while `<shm_dir>/fastrtps_port<P>` exists for either of its
-/// unicast ports P (live or dead owner; `fastdds shm clean` removes the dead ones). `*lock_fd`
-/// receives the descriptor to keep open. Returns -1 (and lets Fast DDS choose) when no id in
-/// 0..119 is free or the directory is not writable.
+/// unicast ports P (live or dead owner; `fastdds shm clean` removes the dead ones). Among the
+/// free ids the least recently used is taken (lock files are touched on claim and release), so
+/// a process that exits cleanly does not hand its ports straight to the next one either.
+/// `*lock_fd` receives the descriptor to keep open. Returns -1 (and lets Fast DDS choose) when
+/// no id in 0..119 is free or the directory is not writable.
 int claim_participant_id(int domain, const std::string& shm_dir, int* lock_fd);
+/// Gives a claimed id back (marks it recently used and closes `lock_fd`; -1 is a no-op).
+void release_participant_id(int lock_fd);
 
 /// Routes Fast DDS's own log (warnings and errors) into spdlog, once per process.
 void route_fastdds_log_to_spdlog();

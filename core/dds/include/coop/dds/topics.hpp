@@ -71,7 +71,8 @@ struct TopicDef {
   X(kMission, "coop/mission", MissionSettings, "task.idl", "state", 0.0, 0.0, false)               \
   X(kTaskStatus, "coop/controller/status", TaskStatus, "task.idl", "stream", 100.0, 0.0, false)    \
   X(kAgentStatus, "coop/status", AgentStatus, "status.idl", "status", 2.0, 0.0, true)              \
-  X(kTeamEvents, "coop/events", TeamEvent, "status.idl", "event", 0.0, 0.0, false)
+  X(kTeamEvents, "coop/events", TeamEvent, "status.idl", "event", 0.0, 0.0, false)                 \
+  X(kFaultRequest, "coop/faults/request", FaultRequest, "status.idl", "event", 0.0, 0.0, false)
 
 namespace topics {
 #define COOP_DECLARE_TOPIC(id, name, type, idl, qos, rate, deadline, keyed) \
