@@ -18,6 +18,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   zlib1g-dev gnuplot-nox
   iproute2 util-linux procps clang-format
+  cyclonedds-tools  # ddsperf: the Cyclone DDS baseline of coopctl bench
 )
 
 missing=()

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace coop::controller {
@@ -15,6 +16,17 @@ std::string ids_text(const std::vector<std::uint32_t>& ids) {
     s += (i == 0 ? "" : ",") + std::to_string(ids[i]);
   }
   return s + "}";
+}
+
+std::string lease_text(double lease_s) {
+  if (lease_s <= 0.0) return "";
+  char buf[32];
+  if (lease_s < 1.0) {
+    std::snprintf(buf, sizeof buf, " (lease %.0f ms)", lease_s * 1e3);
+  } else {
+    std::snprintf(buf, sizeof buf, " (lease %g s)", lease_s);
+  }
+  return buf;
 }
 
 template <class Vector>
@@ -39,6 +51,9 @@ ControllerCore::ControllerCore(ControllerCoreConfig config,
   if (!positive(config_.gain_timeout_s)) throw std::invalid_argument("gain_timeout_s must be > 0");
   if (!positive(config_.alive_timeout_s))
     throw std::invalid_argument("alive_timeout_s must be > 0");
+  if (!std::isfinite(config_.liveliness_lease_s) || config_.liveliness_lease_s < 0.0) {
+    throw std::invalid_argument("liveliness_lease_s must be >= 0");
+  }
   if (!positive(config_.command_valid_for_s)) {
     throw std::invalid_argument("command_valid_for_s must be > 0");
   }
@@ -105,6 +120,19 @@ bool ControllerCore::on_oa(const OaInput& oa) {
     return false;
   }
   oa_[oa.id] = oa;
+  liveliness_lost_.erase(oa.id);  // a new sample: its writer is alive again
+  return true;
+}
+
+bool ControllerCore::on_ugv_liveliness(std::uint32_t id, bool alive) {
+  if (!known(id)) {
+    return false;
+  }
+  if (alive) {
+    liveliness_lost_.erase(id);
+  } else {
+    liveliness_lost_.insert(id);
+  }
   return true;
 }
 
@@ -183,7 +211,9 @@ const CycleResult* ControllerCore::cycle(double now_s) {
       continue;
     }
     const auto oa = oa_.find(u.id);
-    const bool alive = oa != oa_.end() && now_s - oa->second.sim_time_s <= config_.alive_timeout_s;
+    const bool alive = oa != oa_.end() &&
+                       now_s - oa->second.sim_time_s <= config_.alive_timeout_s &&
+                       liveliness_lost_.count(u.id) == 0;
     if (!alive) {
       continue;
     }
@@ -193,8 +223,33 @@ const CycleResult* ControllerCore::cycle(double now_s) {
     r.v_oa_wall_ns.push_back(oa->second.wall_time_ns);
   }
   if (input_.ugv_ids != last_active_) {
-    r.events.push_back("active set " + ids_text(last_active_) + " -> " + ids_text(input_.ugv_ids) +
-                       " (N = " + std::to_string(input_.ugv_ids.size()) + ")");
+    std::string event = "active set " + ids_text(last_active_) + " -> " + ids_text(input_.ugv_ids) +
+                        " (N = " + std::to_string(input_.ugv_ids.size()) + ")";
+    // Why each UGV left (the earliest detector first).
+    for (std::uint32_t id : last_active_) {
+      if (std::find(input_.ugv_ids.begin(), input_.ugv_ids.end(), id) != input_.ugv_ids.end()) {
+        continue;
+      }
+      const auto oa = oa_.find(id);
+      const auto seen =
+          std::find_if(estimate_->ugvs.begin(), estimate_->ugvs.end(),
+                       [id](const EstimateInput::Ugv& u) { return u.id == id && u.localized; });
+      std::string why;
+      if (liveliness_lost_.count(id) != 0) {
+        why = "liveliness lost" + lease_text(config_.liveliness_lease_s);
+      } else if (oa == oa_.end()) {
+        why = "no v_oa";
+      } else if (now_s - oa->second.sim_time_s > config_.alive_timeout_s) {
+        char age[48];
+        std::snprintf(age, sizeof age, "v_oa stale (%.2f s of sim time old)",
+                      now_s - oa->second.sim_time_s);
+        why = age;
+      } else if (seen == estimate_->ugvs.end()) {
+        why = "not localized";
+      }
+      event += "; UGV " + std::to_string(id) + ": " + why;
+    }
+    r.events.push_back(std::move(event));
     last_active_ = input_.ugv_ids;
   }
   r.active = input_.ugv_ids;

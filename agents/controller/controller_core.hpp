@@ -4,6 +4,7 @@
 /// UGVs), the weighting-gain fallback, and one control cycle per new estimate.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <map>
@@ -57,6 +58,9 @@ struct ControllerCoreConfig {
   double command_valid_for_s = 0.2;     ///< validity stamped on every command
   double max_uav_speed_m_s = 1.0;       ///< commands are scaled down to this (flag saturated)
   double max_ugv_speed_m_s = 0.4;
+  /// Liveliness lease of the coop/ugv/oa writers (QoS "presence"), only named in the log line
+  /// of a UGV dropped for lost liveliness; 0 = unknown (not named).
+  double liveliness_lease_s = 0.25;
   /// Run the task in a virtual level camera: the features are those a camera with the UAV's
   /// yaw but no roll/pitch would see (the relative positions are attitude-free already), and
   /// only the yaw rate enters J_omega. An underactuated quadrotor must tilt to accelerate; with
@@ -103,6 +107,14 @@ class ControllerCore {
   bool on_estimate(const EstimateInput& estimate);
   bool on_oa(const OaInput& oa);
   bool on_gain(const GainInput& gain);
+  /// The DDS liveliness of the writer of UGV `id`'s v_oa changed. While lost, the UGV is out of
+  /// the active set (besides the alive_timeout_s rule); the next accepted on_oa for it (or
+  /// `alive` = true) ends that. The resulting active-set change is logged once in the next
+  /// cycle's events, with the reason. Returns false for an unknown id (ignored, remembered in
+  /// unknown_ids()).
+  bool on_ugv_liveliness(std::uint32_t id, bool alive);
+  /// True while UGV `id`'s v_oa writer is reported not alive (and no sample came since).
+  bool liveliness_lost(std::uint32_t id) const { return liveliness_lost_.count(id) != 0; }
   /// Replaces the mission if it is valid; otherwise keeps the current one and says why.
   bool set_mission(const control::Mission& mission, std::string* why);
 
@@ -127,6 +139,7 @@ class ControllerCore {
   bool estimate_fresh_ = false;
   bool stale_reported_ = false;
   std::map<std::uint32_t, OaInput> oa_;
+  std::set<std::uint32_t> liveliness_lost_;
   std::optional<GainInput> gain_;
   std::vector<std::uint32_t> last_active_;
   bool gain_fallback_reported_ = false;
@@ -136,6 +149,28 @@ class ControllerCore {
   control::StepInput input_;
   control::StepOutput safe_output_;
   CycleResult result_;
+};
+
+/// Which writer published each UGV's latest v_oa, so that a writer's liveliness change (which
+/// names the writer, not the robot) can be applied to its robots. DDS-free: a writer is its
+/// 16-byte publication handle. One writer may publish several robots; a robot belongs to the
+/// writer of its latest sample, so a late "not alive" of a replaced writer (the killed process
+/// of a restarted agent) does not touch the robot, and an unmapped writer maps to no robot.
+class OaWriters {
+ public:
+  using Key = std::array<std::uint8_t, 16>;
+  void note_sample(const Key& writer, std::uint32_t id) { writer_of_[id] = writer; }
+  /// The robots whose latest v_oa came from `writer` (empty: the event is to be ignored).
+  std::vector<std::uint32_t> robots_of(const Key& writer) const {
+    std::vector<std::uint32_t> ids;
+    for (const auto& [id, w] : writer_of_) {
+      if (w == writer) ids.push_back(id);
+    }
+    return ids;
+  }
+
+ private:
+  std::map<std::uint32_t, Key> writer_of_;
 };
 
 }  // namespace coop::controller

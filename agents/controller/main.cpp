@@ -32,6 +32,14 @@ std::vector<std::uint32_t> parse_ids(const std::string& text) {
   return ids;
 }
 
+coop::controller::OaWriters::Key writer_key(const eprosima::fastrtps::rtps::InstanceHandle_t& h) {
+  coop::controller::OaWriters::Key k{};
+  for (std::size_t i = 0; i < k.size(); ++i) {
+    k[i] = h.value[i];
+  }
+  return k;
+}
+
 coop::controller::EstimateInput from_idl(const coop::RelativeEstimates& e) {
   coop::controller::EstimateInput in;
   in.sim_time_s = e.header().sim_time_s();
@@ -182,12 +190,34 @@ int main(int argc, char** argv) {
         mission = coop::controller::mission_from_scenario(scenario.mission());
       }
     }
+    // The v_oa writers' liveliness lease, as the profile of this run sets it (presence: 250 ms;
+    // presence_lockstep: 10 s), named when a UGV is dropped for lost liveliness.
+    {
+      eprosima::fastdds::dds::DataReaderQos qos;
+      const std::string profile = std::string(coop::dds::topics::kObstacleAvoidance.info.qos);
+      auto* sub = ctx.participant().subscriber();
+      if (sub->get_datareader_qos_from_profile(
+              profile + ctx.participant().endpoint_profile_suffix(), qos) ==
+              coop::dds::ReturnCode_t::RETCODE_OK ||
+          sub->get_datareader_qos_from_profile(profile, qos) ==
+              coop::dds::ReturnCode_t::RETCODE_OK) {
+        const auto& lease = qos.liveliness().lease_duration;
+        config.liveliness_lease_s =
+            lease == eprosima::fastrtps::c_TimeInfinite
+                ? 0.0
+                : static_cast<double>(lease.seconds) + static_cast<double>(lease.nanosec) * 1e-9;
+      }
+    }
     ControllerCore core(config, coop::controller::make_task_controller(kind, config.control),
                         mission);
     spdlog::info(
         "controller '{}' for UGVs {}, {}, ownership strength {}; UGV commands exclude "
         "v_oa (each UGV adds its own and the UAV compensates it)",
         kind, ugv_ids, coop::controller::scheme_name(core.mission().scheme), strength);
+    spdlog::info(
+        "active set: localized UGVs whose v_oa writer is alive (liveliness lease {} s) and whose "
+        "v_oa is at most {} s of sim time old",
+        config.liveliness_lease_s, config.alive_timeout_s);
     std::mutex mutex;
     auto& p = ctx.participant();
     coop::dds::WriterOptions own;
@@ -206,10 +236,14 @@ int main(int argc, char** argv) {
           }
           last_origin_header = e.header();
         });
+    // Each v_oa writer's publication handle -> the robots it publishes (from the samples), so
+    // that its liveliness (MANUAL_BY_TOPIC, QoS "presence") drops them from the active set.
+    coop::controller::OaWriters oa_writers;
     coop::dds::Reader<coop::ObstacleAvoidance> oa(
         p, coop::dds::topics::kObstacleAvoidance,
-        [&](const coop::ObstacleAvoidance& m, const eprosima::fastdds::dds::SampleInfo&) {
+        [&](const coop::ObstacleAvoidance& m, const eprosima::fastdds::dds::SampleInfo& info) {
           std::lock_guard<std::mutex> lock(mutex);
+          oa_writers.note_sample(writer_key(info.publication_handle), m.robot_id());
           if (!core.on_oa({m.robot_id(),
                            m.header().sim_time_s(),
                            m.header().wall_time_ns(),
@@ -217,6 +251,15 @@ int main(int argc, char** argv) {
             ctx.count_rejected();
           }
         });
+    // On a Fast DDS thread (its own, not the data one): same mutex as every other input.
+    // A writer not mapped yet (no sample from it) maps to no robot: the event is ignored.
+    oa.on_liveliness([&](const coop::dds::LivelinessEvent& e) {
+      std::lock_guard<std::mutex> lock(mutex);
+      for (std::uint32_t id : oa_writers.robots_of(writer_key(e.writer))) {
+        spdlog::debug("coop/ugv/oa writer of UGV {} {}", id, e.alive ? "alive" : "not alive");
+        core.on_ugv_liveliness(id, e.alive);
+      }
+    });
     coop::dds::Reader<coop::WeightingGain> gain(
         p, coop::dds::topics::kWeightingGain,
         [&](const coop::WeightingGain& g, const eprosima::fastdds::dds::SampleInfo&) {

@@ -4,7 +4,7 @@ target_include_directories(coop_coopctl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(coop_coopctl_core PUBLIC coop_scenario)
 coop_project_target(coop_coopctl_core)
 
-add_library(coop_coopctl_report STATIC report.cpp compare.cpp)
+add_library(coop_coopctl_report STATIC report.cpp compare.cpp campaign.cpp)
 target_include_directories(coop_coopctl_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(coop_coopctl_report PUBLIC coop_mcap coop_idl coop_proto)
 coop_project_target(coop_coopctl_report)
@@ -19,3 +19,11 @@ target_link_libraries(coopctl PRIVATE coop_coopctl_core coop_coopctl_report coop
                                       coop_mission_io coop_dds coop_idl coop_mcap coop_runtime)
 coop_project_target(coopctl)
 
+# `coopctl latency` and `coopctl bench` (issue 9): the statistics (percentiles, sequence gaps,
+# jitter, ddsperf parsing, the tables and JSON) are DDS-free and unit-tested; the MCAP, live and
+# ping-pong parts are linked into coopctl.
+add_library(coop_coopctl_latency_stats STATIC latency_stats.cpp bench_stats.cpp)
+target_include_directories(coop_coopctl_latency_stats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+coop_project_target(coop_coopctl_latency_stats)
+target_sources(coopctl PRIVATE latency.cpp bench.cpp)
+target_link_libraries(coopctl PRIVATE coop_coopctl_latency_stats coop_mcap coop_dds)

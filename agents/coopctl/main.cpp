@@ -19,8 +19,11 @@
 #include <sstream>
 #include <thread>
 
+#include <google/protobuf/text_format.h>
 #include <spdlog/spdlog.h>
 
+#include "bench.hpp"
+#include "campaign.hpp"
 #include "compare.hpp"
 #include "coop/dds/participant.hpp"
 #include "coop/dds/reader.hpp"
@@ -34,6 +37,7 @@
 #include "coop/scenario/scenario.hpp"
 #include "faults.hpp"
 #include "kill_cmd.hpp"
+#include "latency.hpp"
 #include "mission_cmd.hpp"
 #include "report.hpp"
 #include "supervisor.hpp"
@@ -56,8 +60,13 @@ int usage(int code) {
       "  topic hz TOPIC [options]    rate, gaps and losses of a topic (per robot if keyed)\n"
       "  mission [show] [changes]    show / change the mission live (--scheme 2a ...)\n"
       "  report RUN_DIR|FILE.mcap    summary.json + PNG plots (into RUN_DIR/report)\n"
+      "  latency RUN_DIR|FILE.mcap | --live [--domain D] [--duration S] [--json FILE]\n"
+      "                              per-topic hop/end-to-end latency, jitter, losses\n"
+      "  bench [--json FILE] [--rate HZ] [--samples N]  one-hop baseline: ddsperf, bare Fast\n"
+      "                              DDS, coop (in a loopback-only network namespace)\n"
       "  export RUN_DIR|FILE.mcap --csv DIR [--topics a,b]  one CSV per topic\n"
       "  compare RUN_A RUN_B [--labels A,B] [--out DIR]  two runs side by side (table, plot)\n"
+      "  faults SCENARIO --events K --seed S [--json FILE]  run a fault campaign, judge it\n"
       "  kill ROLE[:ID]|NAME [--signal KILL|TERM|STOP|CONT] [--restart-after S] [--domain D]\n"
       "                              inject a fault into the team a launch is running\n"
       "launch/plan options: --time-mode realtime|lockstep, --duration S, --out DIR,\n"
@@ -530,6 +539,122 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
   return rc;
 }
 
+/// coopctl faults SCENARIO --events K --seed S [--json FILE] ...: runs the scenario with a
+/// seeded fault campaign, then judges every fault from the recording.
+int faults_campaign(int argc, char** argv) {
+  LaunchOptions o;
+  o.bin_dir = default_bin_dir();
+  unsigned events = 20;
+  unsigned seed = 1;
+  double spacing = 8.0;
+  double restart_after = 2.0;
+  double start = 5.0;
+  std::string targets;
+  std::string signals;
+  std::string json;
+  std::string out;
+  coop::runtime::OptionParser parser("coopctl faults SCENARIO");
+  parser.add("events", "faults to inject", &events);
+  parser.add("seed", "campaign seed (same seed, same faults)", &seed);
+  parser.add("spacing", "minimum sim time between faults, s", &spacing);
+  parser.add("start", "first fault not before this sim time, s", &start);
+  parser.add("restart-after", "each victim comes back after this many s", &restart_after);
+  parser.add("targets", "comma-separated targets (default: UGVs, localizer, UAV, controller)",
+             &targets);
+  parser.add("signals", "comma-separated signals among KILL,TERM,STOP (default KILL)", &signals);
+  parser.add("json", "write the figures to this file", &json);
+  parser.add("out", "run folder (default runs/<scenario>-faults-<time>)", &out);
+  parser.add("time-mode", "realtime | lockstep (default: the scenario's)", &o.time_mode);
+  parser.add("domain", "DDS domain", &o.domain);
+  parser.add("bin-dir", "build tree with the executables", &o.bin_dir);
+  try {
+    if (!parser.parse(argc, argv)) {
+      std::fputs(parser.usage().c_str(), stdout);
+      return 0;
+    }
+  } catch (const coop::runtime::OptionError& e) {
+    std::fprintf(stderr, "coopctl faults: %s\n", e.what());
+    return 2;
+  }
+  if (parser.positional().size() != 1 || events == 0 || !(spacing > 0.0)) {
+    std::fprintf(stderr, "usage: coopctl faults SCENARIO --events K (> 0) --seed S ...\n");
+    return 2;
+  }
+  coop::scenario::Scenario s;
+  try {
+    s = coop::scenario::load_scenario_file(parser.positional()[0]);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "coopctl: %s\n", e.what());
+    return 1;
+  }
+  auto* c = s.mutable_campaign();
+  c->set_events(events);
+  c->set_seed(seed);
+  c->set_start_s(start);
+  c->set_min_spacing_s(spacing);
+  c->set_end_s(start + spacing * events);
+  c->set_restart_after_s(restart_after);
+  c->clear_targets();
+  std::stringstream tl(targets);
+  for (std::string t; std::getline(tl, t, ',');) {
+    if (!t.empty()) c->add_targets(t);
+  }
+  c->clear_signals();
+  std::stringstream sl(signals);
+  for (std::string t; std::getline(sl, t, ',');) {
+    if (!t.empty()) c->add_signals(t);
+  }
+  // Room after the last fault for its recovery.
+  o.duration_s = std::max(s.duration_s(), start + spacing * (events + 1) + 10.0);
+  const fs::path run_dir =
+      out.empty() ? fs::path("runs") / (s.name() + "-faults-" + timestamp()) : fs::path(out);
+  std::error_code ec;
+  fs::create_directories(run_dir, ec);
+  std::string text;
+  google::protobuf::TextFormat::PrintToString(s, &text);
+  const std::string scenario_path = (run_dir / "scenario.txtpb").string();
+  {
+    std::ofstream f(scenario_path);
+    f << "# " << parser.positional()[0] << " with a fault campaign (coopctl faults)\n" << text;
+    if (!f) {
+      std::fprintf(stderr, "coopctl faults: cannot write %s\n", scenario_path.c_str());
+      return 1;
+    }
+  }
+  const int rc = launch(scenario_path, o, run_dir.string(), false, 1.0);
+  if (rc != 0) {
+    return rc;
+  }
+  coop::coopctl::CampaignOutcome outcome;
+  try {
+    outcome = coop::coopctl::analyze_campaign((run_dir / "recording.mcap").string());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "coopctl faults: %s: %s\n", (run_dir / "recording.mcap").c_str(),
+                 e.what());
+    return 1;
+  }
+  for (const auto& w : outcome.warnings) spdlog::warn("{}", w);
+  std::printf("\nfault campaign: %u event(s), seed %u, %s\n%s", events, seed,
+              fs::absolute(run_dir).c_str(), coop::coopctl::campaign_table(outcome).c_str());
+  if (!json.empty()) {
+    std::ofstream f(json);
+    f << coop::coopctl::campaign_json(outcome);
+    if (!f) {
+      std::fprintf(stderr, "coopctl faults: cannot write %s\n", json.c_str());
+      return 1;
+    }
+  }
+  bool met = outcome.collisions == 0 && outcome.lost_records == 0;
+  for (const auto& f : outcome.faults) met = met && f.detected && f.recovered;
+  if (!met) {
+    std::printf(
+        "campaign targets missed (every fault detected and recovered, no collision, no "
+        "lost record)\n");
+    return 4;
+  }
+  return 0;
+}
+
 int report(const std::string& target) {
   coop::runtime::setup_logging("coopctl", spdlog::level::info);
   const fs::path in =
@@ -591,6 +716,15 @@ int main(int argc, char** argv) {
   }
   if (cmd == "kill") {
     return coop::coopctl::kill_command(argc - 1, argv + 1);
+  }
+  if (cmd == "faults") {
+    return faults_campaign(argc - 1, argv + 1);
+  }
+  if (cmd == "latency") {
+    return coop::coopctl::latency_command(argc - 1, argv + 1);
+  }
+  if (cmd == "bench") {
+    return coop::coopctl::bench_command(argc - 1, argv + 1);
   }
   if (cmd == "report") {
     if (argc != 3) {

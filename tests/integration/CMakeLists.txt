@@ -77,3 +77,13 @@ if(TARGET coop_localizer)
   target_include_directories(localizer_process_test PRIVATE
                              ${CMAKE_SOURCE_DIR}/tests/unit/localizer)
 endif()
+
+# `coopctl latency` on a 5 s lockstep recording of the whole team, and bad input (issue 9).
+coop_add_dds_test(latency_process_test process SERIAL SOURCES latency_process_test.cpp
+                  LIBS coop_dds coop_proto
+                  DEPENDS coopctl coop_sim coop_controller coop_weighting coop_mission coop_uav
+                          coop_ugv coop_localizer coop_record)
+target_compile_definitions(latency_process_test PRIVATE COOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# `coopctl bench` smoke run: a few pings per implementation (label bench; skips without ddsperf).
+coop_add_dds_test(bench_smoke_test bench SERIAL SOURCES bench_smoke_test.cpp LIBS coop_proto
+                  DEPENDS coopctl)

@@ -205,5 +205,27 @@ TEST(CoopctlTools, ScheduledAndRequestedFaultsAreInjectedRecordedAndSurvived) {
   EXPECT_LT(std::stod(m[1]), 0.01) << summary;
 }
 
+TEST(CoopctlTools, ASeededFaultCampaignIsDetectedAndRecoveredWithNothingLost) {
+  const int domain = unique_domain();
+  const std::string out = "/tmp/coop-campaign-" + std::to_string(getpid());
+  std::filesystem::remove_all(out);
+  auto [rc, text] =
+      run({"faults",
+           std::string(COOP_SOURCE_DIR) + "/launch_scripts/scenarios/paper_sim1_scheme2.txtpb",
+           "--events", "5", "--seed", "3", "--spacing", "6", "--domain", std::to_string(domain),
+           "--out", out, "--json", out + "/campaign.json"},
+          240s);
+  EXPECT_EQ(rc, 0) << text;
+  EXPECT_NE(text.find("fault campaign: 5 event(s), seed 3"), std::string::npos) << text;
+  const std::string json = read_file(out + "/campaign.json");
+  for (const char* want :
+       {"\"faults\": 5", "\"detected\": 5", "\"recovered\": 5", "\"collisions\": 0",
+        "\"lost_records\": 0", "\"recording_finished\": true"}) {
+    EXPECT_NE(json.find(want), std::string::npos) << want << "\n" << json;
+  }
+  // The campaign is the seed's: the scenario written into the run folder lists it.
+  EXPECT_NE(read_file(out + "/scenario.txtpb").find("seed: 3"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace coop::testing

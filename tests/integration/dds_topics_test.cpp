@@ -104,6 +104,25 @@ TEST_F(DdsTopics, OriginSetByCallerIsKept) {
   EXPECT_EQ(got[0].robot_id(), 3u);
 }
 
+TEST_F(DdsTopics, AReusedMessageIsItsOwnOriginAtEveryWrite) {
+  // Publishers reuse one message object; the origin stamped by the previous write must not
+  // stick (every derived topic would inherit the first sample's stamp forever).
+  Writer<Altimeter> writer(participant_, topics::kAltimeter);
+  Altimeter msg;
+  writer.write(msg);
+  const auto first = msg.header().origin().wall_time_ns();
+  EXPECT_EQ(msg.header().origin().seq(), 1u);
+  std::this_thread::sleep_for(2ms);
+  writer.write(msg);
+  EXPECT_EQ(msg.header().origin().seq(), 2u);
+  EXPECT_GT(msg.header().origin().wall_time_ns(), first);
+  EXPECT_EQ(msg.header().origin().wall_time_ns(), msg.header().wall_time_ns());
+  // A caller's origin (derived data) is kept even on a reused object.
+  msg.header().origin().wall_time_ns(42);
+  writer.write(msg);
+  EXPECT_EQ(msg.header().origin().wall_time_ns(), 42);
+}
+
 TEST_F(DdsTopics, CallbackReaderDeliversOnArrival) {
   std::atomic<int> calls{0};
   Reader<Altimeter> reader(participant_, topics::kAltimeter,

@@ -341,5 +341,138 @@ TEST(Team, KilledUgvLeavesTheTeamAndItsRestartRejoinsTheLockstepAndTheTask) {
   EXPECT_NE(ids[0], ids[1]);
 }
 
+/// The task status of a realtime team (realtime QoS: best effort, which a reliable lockstep
+/// reader would not match), each sample stamped with its wall-clock arrival.
+class RealtimeStatusWatch {
+ public:
+  struct Seen {
+    std::chrono::steady_clock::time_point at;
+    double t = 0.0;
+    double e_p = 0.0;
+    std::size_t active = 0;
+    std::uint32_t flags = 0;
+  };
+  explicit RealtimeStatusWatch(int domain)
+      : participant_(dds::ParticipantOptions{domain, "", "", "team_watch"}),
+        status_(participant_, dds::topics::kTaskStatus,
+                [this](const TaskStatus& s, const eprosima::fastdds::dds::SampleInfo&) {
+                  Seen x;
+                  x.at = std::chrono::steady_clock::now();
+                  x.t = s.header().sim_time_s();
+                  x.e_p = std::sqrt(s.e_p()[0] * s.e_p()[0] + s.e_p()[1] * s.e_p()[1] +
+                                    s.e_p()[2] * s.e_p()[2]);
+                  x.active = s.ugvs().size();
+                  x.flags = s.flags();
+                  std::lock_guard<std::mutex> lock(mutex_);
+                  seen_.push_back(x);
+                }) {}
+  std::vector<Seen> seen() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return seen_;
+  }
+  Seen last() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return seen_.empty() ? Seen{} : seen_.back();
+  }
+
+ private:
+  dds::Participant participant_;
+  std::mutex mutex_;
+  std::vector<Seen> seen_;
+  dds::Reader<TaskStatus> status_;  // last: destroyed first, before what its callback uses
+};
+
+// A frozen (SIGSTOP) UGV agent stops writing coop/ugv/oa; the controller hears its writer's
+// MANUAL_BY_TOPIC liveliness (QoS "presence", lease 250 ms) expire and drops it within the
+// lease, instead of after the 0.5 s of sim time of the staleness rule (over 1 s in practice).
+// Thawed (SIGCONT), it writes again and rejoins the task.
+TEST(Team, FrozenUgvLeavesTheActiveSetWithinTheLivelinessLeaseAndRejoinsWhenThawed) {
+  using Clock = std::chrono::steady_clock;
+  const int domain = unique_domain();
+  RealtimeStatusWatch obs(domain);
+  const std::string out = "/tmp/coop-team-freeze-" + std::to_string(getpid());
+  Process ctl({bin("agents/coopctl/coopctl"), "launch", scenario("paper_sim1_scheme2"), "--domain",
+               std::to_string(domain), "--out", out, "--time-mode", "realtime", "--duration",
+               "120"});
+  const auto wait_for = [&](auto pred, std::chrono::milliseconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    while (Clock::now() < deadline) {
+      if (pred(obs.last())) return true;
+      std::this_thread::sleep_for(2ms);
+    }
+    return false;
+  };
+  // Freeze UGV 4's agent once the task has converged over the 4 UGVs.
+  ASSERT_TRUE(wait_for(
+      [](const RealtimeStatusWatch::Seen& x) { return x.active == 4 && x.t > 4.0 && x.e_p < 0.01; },
+      120s))
+      << ctl.stdout_text() << ctl.stderr_text();
+  const pid_t victim = find_agent("ugv_4", domain);
+  ASSERT_GT(victim, 0) << "no ugv_4 process";
+  // Whatever happens below, never leave the agent stopped (coopctl could not stop it).
+  struct Thaw {
+    pid_t pid;
+    ~Thaw() { ::kill(pid, SIGCONT); }
+  } thaw{victim};
+  const double stop_t = obs.last().t;
+  const double stop_e_p = obs.last().e_p;
+  const auto stopped_at = Clock::now();
+  ASSERT_EQ(::kill(victim, SIGSTOP), 0);
+  ASSERT_TRUE(wait_for([](const RealtimeStatusWatch::Seen& x) { return x.active == 3; }, 5s))
+      << "UGV 4 never left the active set";
+  // Held well below the participant lease (3 s), so only the writer's liveliness is at play.
+  std::this_thread::sleep_for(1s);
+  const auto held = obs.seen();
+  const auto thawed_at = Clock::now();
+  ASSERT_EQ(::kill(victim, SIGCONT), 0);
+  ASSERT_TRUE(wait_for([](const RealtimeStatusWatch::Seen& x) { return x.active == 4; }, 30s))
+      << "UGV 4 never rejoined";
+  const auto rejoined_at = Clock::now();
+  const double rejoin_t = obs.last().t;
+  const bool settled = wait_for(
+      [&](const RealtimeStatusWatch::Seen& x) {
+        return x.active == 4 && x.t > rejoin_t + 1.0 && x.e_p < 0.01;
+      },
+      60s);
+  const RealtimeStatusWatch::Seen end = obs.last();
+  ctl.signal(SIGINT);
+  const auto rc = ctl.wait(60s);
+  ASSERT_TRUE(rc.has_value()) << "coopctl did not stop on SIGINT";
+  EXPECT_EQ(*rc, 0) << ctl.stdout_text() << ctl.stderr_text();
+
+  // Detection: the first status that left UGV 4 out, in wall time from the SIGSTOP.
+  const auto dropped = std::find_if(
+      held.begin(), held.end(), [&](const auto& x) { return x.at > stopped_at && x.active == 3; });
+  ASSERT_NE(dropped, held.end());
+  const double detect_s = std::chrono::duration<double>(dropped->at - stopped_at).count();
+  std::size_t fewer = 0;
+  for (auto it = dropped; it != held.end(); ++it) {
+    if (it->active != 3) ++fewer;
+  }
+  double peak_e_p = 0.0;  // the disturbance of the drop and the rejoin
+  for (const auto& x : obs.seen()) {
+    if (x.at > stopped_at && x.t <= end.t) peak_e_p = std::max(peak_e_p, x.e_p);
+  }
+  std::printf(
+      "UGV 4 frozen (SIGSTOP) at t = %.2f s: out of the active set after %.0f ms of wall time "
+      "(t = %.2f s, %.2f s of sim time); thawed after %.2f s, back in %.0f ms (t = %.2f s); "
+      "|e_p| %.3g at the freeze, peak %.3g, %.3g at t = %.2f s with %zu UGVs\n",
+      stop_t, 1e3 * detect_s, dropped->t, dropped->t - stop_t,
+      std::chrono::duration<double>(thawed_at - stopped_at).count(),
+      1e3 * std::chrono::duration<double>(rejoined_at - thawed_at).count(), rejoin_t, stop_e_p,
+      peak_e_p, end.e_p, end.t, end.active);
+  EXPECT_LT(detect_s, 0.6) << "within the 250 ms lease plus a few cycles, not the sim-time rule";
+  EXPECT_EQ(fewer, 0u) << "while frozen, exactly UGVs 1-3 stay active";
+  EXPECT_TRUE(settled) << "|e_p| did not reconverge below 0.01 after the rejoin (" << end.e_p
+                       << ")";
+  EXPECT_EQ(end.flags & 1u, 0u) << "no safe command at the end";
+  std::ifstream log_file(out + "/logs/controller.log");
+  const std::string log((std::istreambuf_iterator<char>(log_file)),
+                        std::istreambuf_iterator<char>());
+  EXPECT_NE(log.find("-> {1,2,3} (N = 3); UGV 4: liveliness lost (lease 250 ms)"),
+            std::string::npos)
+      << log;
+}
+
 }  // namespace
 }  // namespace coop::testing

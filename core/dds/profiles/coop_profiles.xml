@@ -18,9 +18,21 @@
     state     latched settings (mission): reliable, transient local, keep last 1
     event     aperiodic events: reliable, transient local, keep last 32
     status    agent status/liveliness: best effort, keep last 1, MANUAL_BY_TOPIC lease 1.5 s
+    presence  periodic data whose writer's liveliness matters to the reader (coop/ugv/oa: the
+              controller's active set): like stream (best effort, keep last 1, volatile,
+              preallocated) plus MANUAL_BY_TOPIC liveliness, lease 250 ms, on writer and reader.
+              Every write asserts it, so a writer that stops writing (process killed or frozen
+              by SIGSTOP) is reported not alive ~250 ms later (on_liveliness_changed, with its
+              publication handle). One writer may publish several instances (robot ids): the
+              liveliness is the writer's, not the instance's.
     lockstep  lockstep protocol: reliable, volatile, keep last 8
-  With - -time-mode lockstep, a profile X_lockstep (if present) replaces X: stream_lockstep and
-  command_lockstep are reliable with deeper histories so that no sample of a tick is lost.
+  With - -time-mode lockstep, a profile X_lockstep (if present) replaces X: stream_lockstep,
+  command_lockstep and presence_lockstep are reliable with deeper histories so that no sample
+  of a tick is lost. presence_lockstep keeps MANUAL_BY_TOPIC liveliness but with a 10 s lease:
+  in lockstep the wall clock stalls whenever the simulator waits for a slow or dead agent (up to
+  - -lockstep-timeout, 2 s by default), during which no agent writes, so a short lease would drop
+  live writers. In lockstep it is sim-time staleness (the controller's - -alive-timeout) that
+  detects a dead UGV; the 10 s lease is only a backstop.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -244,6 +256,48 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
+    <!-- presence: stream + MANUAL_BY_TOPIC liveliness (lease 250 ms), see the header. -->
+    <data_writer profile_name="presence">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>128</max_samples>
+          <max_instances>128</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>2</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>0</sec><nanosec>250000000</nanosec></lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="presence">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>128</max_samples>
+          <max_instances>128</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>2</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>0</sec><nanosec>250000000</nanosec></lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
     <data_writer profile_name="lockstep">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
@@ -337,6 +391,48 @@
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration><sec>2</sec></lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+    <!-- presence_lockstep: as stream_lockstep, MANUAL_BY_TOPIC liveliness with a 10 s lease (the
+         wall clock may stall while the simulator waits for an agent; see the header). -->
+    <data_writer profile_name="presence_lockstep">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>8192</max_samples>
+          <max_instances>128</max_instances>
+          <max_samples_per_instance>64</max_samples_per_instance>
+          <allocated_samples>4</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>10</sec></lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="presence_lockstep">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>8192</max_samples>
+          <max_instances>128</max_instances>
+          <max_samples_per_instance>64</max_samples_per_instance>
+          <allocated_samples>4</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>10</sec></lease_duration>
         </liveliness>
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>

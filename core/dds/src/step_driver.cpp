@@ -135,19 +135,38 @@ void StepDriver::run_realtime(const std::function<void(double)>& step, bool requ
 }
 
 bool StepDriver::wait_upstream(std::uint64_t tick, std::vector<runtime::Mark>& marks) {
+  // Half the simulator's timeout: an agent whose upstream died still answers the simulator in
+  // time, so the loss of one agent does not drop everything downstream of it.
   const auto deadline = std::chrono::steady_clock::now() +
                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                            std::chrono::duration<double>(ctx_.options().lockstep_timeout_s));
+                            std::chrono::duration<double>(0.5 * ctx_.options().lockstep_timeout_s));
   std::unique_lock<std::mutex> lock(mutex_);
+  bool ok = true;
   for (const std::string& agent : after_) {
+    const auto acked = [&](std::uint64_t k) {
+      const auto it = upstream_done_.find(agent);
+      return it != upstream_done_.end() && !it->second.empty() && it->second.rbegin()->first >= k;
+    };
+    if (late_upstream_.count(agent) != 0) {
+      // Back once it acknowledges the previous tick (a restarted process does within a tick).
+      if (!acked(tick - 1)) {
+        continue;
+      }
+      spdlog::info("lockstep: {} is back, waiting for it again from tick {}", agent, tick);
+      late_upstream_.erase(agent);
+    }
     auto ready = [&] {
       const auto it = upstream_done_.find(agent);
       return ctx_.stop_requested() || (it != upstream_done_.end() && it->second.count(tick) != 0);
     };
     if (!cv_.wait_until(lock, deadline, ready)) {
-      spdlog::warn("lockstep tick {}: no StepDone from {} within {} s", tick, agent,
-                   ctx_.options().lockstep_timeout_s);
-      return false;
+      spdlog::warn(
+          "lockstep tick {}: no StepDone from {} within {} s; going on without it until it "
+          "acknowledges a tick again",
+          tick, agent, 0.5 * ctx_.options().lockstep_timeout_s);
+      late_upstream_.insert(agent);
+      ok = false;
+      continue;
     }
     const auto it = upstream_done_.find(agent);
     if (it != upstream_done_.end()) {
@@ -155,7 +174,7 @@ bool StepDriver::wait_upstream(std::uint64_t tick, std::vector<runtime::Mark>& m
       marks.insert(marks.end(), m.begin(), m.end());
     }
   }
-  return true;
+  return ok;
 }
 
 void StepDriver::publish_done(std::uint64_t tick) {
@@ -197,6 +216,13 @@ void StepDriver::run_lockstep(const std::function<void(double)>& step) {
       }
       if (ctx_.stop_requested()) {
         break;
+      }
+      // More than one tick waiting means the simulator went on without this agent (it was
+      // dropped, or is a restarted process joining late): catch up with the newest tick rather
+      // than replaying old ones, whose inputs are long gone.
+      if (ticks_queue_.size() > 1) {
+        spdlog::debug("lockstep: skipping {} old tick(s)", ticks_queue_.size() - 1);
+        ticks_queue_.erase(ticks_queue_.begin(), ticks_queue_.end() - 1);
       }
       tick = std::move(ticks_queue_.front());
       ticks_queue_.pop_front();

@@ -153,6 +153,131 @@ TEST(ControllerCore, UnknownRobotIdIgnoredAndRemembered) {
   EXPECT_EQ(core.rejected(), 0u);
 }
 
+TEST(ControllerCore, StaleOaDropIsLoggedWithItsReason) {
+  ControllerCore core = make(control::Scheme::kScheme2);
+  feed_oa(core, 1.0, {1, 2, 3, 4});
+  core.on_estimate(square_estimate(1.0));
+  ASSERT_EQ(core.cycle(1.0)->active.size(), 4u);
+  feed_oa(core, 2.0, {1, 2, 3});
+  core.on_estimate(square_estimate(2.0));
+  const CycleResult* r = core.cycle(2.0);
+  ASSERT_EQ(r->events.size(), 1u);
+  EXPECT_NE(r->events[0].find("{1,2,3,4} -> {1,2,3} (N = 3); UGV 4: v_oa stale (1.00 s"),
+            std::string::npos)
+      << r->events[0];
+}
+
+TEST(ControllerCore, LostLivelinessDropsTheUgvAtOnceAndItsNextSampleBringsItBack) {
+  ControllerCore core = make(control::Scheme::kScheme2);
+  feed_oa(core, 1.0, {1, 2, 3, 4});
+  core.on_estimate(square_estimate(1.0));
+  ASSERT_EQ(core.cycle(1.0)->active.size(), 4u);
+  // UGV 4's writer lost its liveliness: its last v_oa is only 30 ms old (far below the 0.5 s
+  // sim-time rule), yet it leaves the active set in the very next cycle.
+  EXPECT_TRUE(core.on_ugv_liveliness(4, false));
+  EXPECT_TRUE(core.liveliness_lost(4));
+  feed_oa(core, 1.03, {1, 2, 3});
+  ASSERT_TRUE(core.on_estimate(square_estimate(1.03)));
+  const CycleResult* r = core.cycle(1.03);
+  ASSERT_NE(r, nullptr);
+  EXPECT_EQ(r->active, (std::vector<std::uint32_t>{1, 2, 3}));
+  EXPECT_EQ(r->flags & kFlagSafeCommand, 0u) << "the task goes on with N - 1";
+  ASSERT_EQ(r->events.size(), 1u);
+  EXPECT_EQ(r->events[0],
+            "active set {1,2,3,4} -> {1,2,3} (N = 3); UGV 4: liveliness lost (lease 250 ms)");
+  for (const auto& [id, v] : r->ugv_commands) {
+    if (id == 4) {
+      EXPECT_EQ(v.norm(), 0.0) << "a dropped UGV is commanded to stand still";
+    }
+  }
+  // Logged once: the following cycles say nothing while it stays out.
+  for (int k = 1; k <= 3; ++k) {
+    const double t = 1.03 + 0.03 * k;
+    feed_oa(core, t, {1, 2, 3});
+    core.on_estimate(square_estimate(t));
+    r = core.cycle(t);
+    EXPECT_EQ(r->active.size(), 3u);
+    EXPECT_TRUE(r->events.empty());
+  }
+  // A new sample from UGV 4: alive again, back in the active set.
+  feed_oa(core, 1.15, {1, 2, 3, 4});
+  EXPECT_FALSE(core.liveliness_lost(4));
+  core.on_estimate(square_estimate(1.15));
+  r = core.cycle(1.15);
+  EXPECT_EQ(r->active, (std::vector<std::uint32_t>{1, 2, 3, 4}));
+  ASSERT_EQ(r->events.size(), 1u);
+  EXPECT_EQ(r->events[0], "active set {1,2,3} -> {1,2,3,4} (N = 4)");
+}
+
+TEST(ControllerCore, LivelinessRegainedRestoresAndTheSimTimeRuleStillApplies) {
+  ControllerCore core = make(control::Scheme::kScheme2);
+  feed_oa(core, 1.0, {1, 2, 3, 4});
+  core.on_estimate(square_estimate(1.0));
+  ASSERT_EQ(core.cycle(1.0)->active.size(), 4u);
+  core.on_ugv_liveliness(2, false);
+  core.on_estimate(square_estimate(1.03));
+  EXPECT_EQ(core.cycle(1.03)->active, (std::vector<std::uint32_t>{1, 3, 4}));
+  EXPECT_TRUE(core.on_ugv_liveliness(2, true));
+  core.on_estimate(square_estimate(1.06));
+  EXPECT_EQ(core.cycle(1.06)->active.size(), 4u) << "alive again and its v_oa still fresh";
+  // Alive by liveliness does not override a stale v_oa.
+  core.on_ugv_liveliness(3, true);
+  feed_oa(core, 2.0, {1, 2, 4});
+  core.on_estimate(square_estimate(2.0));
+  EXPECT_EQ(core.cycle(2.0)->active, (std::vector<std::uint32_t>{1, 2, 4}));
+}
+
+TEST(ControllerCore, LivelinessOfAnUnknownIdIsIgnoredAndRemembered) {
+  ControllerCore core = make(control::Scheme::kScheme2);
+  feed_oa(core, 1.0, {1, 2, 3, 4});
+  EXPECT_FALSE(core.on_ugv_liveliness(99, false));
+  EXPECT_EQ(core.unknown_ids().count(99), 1u);
+  EXPECT_FALSE(core.liveliness_lost(99));
+  EXPECT_EQ(core.rejected(), 0u) << "ignored, not a refusal";
+  core.on_estimate(square_estimate(1.0));
+  EXPECT_EQ(core.cycle(1.0)->active.size(), 4u);
+}
+
+TEST(ControllerCore, LivelinessReasonNamesTheConfiguredLease) {
+  ControllerCoreConfig c;
+  c.team_ids = {1, 2, 3, 4};
+  c.liveliness_lease_s = 10.0;  // presence_lockstep
+  ControllerCore core(c, make_task_controller("multitask", c.control),
+                      mission(control::Scheme::kScheme2));
+  feed_oa(core, 1.0, {1, 2, 3, 4});
+  core.on_estimate(square_estimate(1.0));
+  core.cycle(1.0);
+  core.on_ugv_liveliness(1, false);
+  core.on_estimate(square_estimate(1.01));
+  const CycleResult* r = core.cycle(1.01);
+  ASSERT_EQ(r->events.size(), 1u);
+  EXPECT_NE(r->events[0].find("UGV 1: liveliness lost (lease 10 s)"), std::string::npos)
+      << r->events[0];
+  c.liveliness_lease_s = -1.0;
+  EXPECT_THROW(ControllerCore(c, make_task_controller("multitask", c.control),
+                              mission(control::Scheme::kScheme2)),
+               std::invalid_argument);
+}
+
+TEST(OaWriters, MapsEachWriterToTheRobotsOfItsLatestSamples) {
+  OaWriters w;
+  const OaWriters::Key a{1};
+  const OaWriters::Key b{2};
+  const OaWriters::Key c{3};
+  EXPECT_TRUE(w.robots_of(a).empty()) << "an unmapped writer maps to no robot";
+  w.note_sample(a, 1);
+  w.note_sample(a, 2);
+  w.note_sample(a, 3);  // one writer may publish several robots
+  w.note_sample(b, 4);
+  w.note_sample(b, 4);
+  EXPECT_EQ(w.robots_of(a), (std::vector<std::uint32_t>{1, 2, 3}));
+  EXPECT_EQ(w.robots_of(b), (std::vector<std::uint32_t>{4}));
+  // UGV 4's agent restarted: a new writer; the old one's late "not alive" maps to nothing.
+  w.note_sample(c, 4);
+  EXPECT_TRUE(w.robots_of(b).empty());
+  EXPECT_EQ(w.robots_of(c), (std::vector<std::uint32_t>{4}));
+}
+
 TEST(ControllerCore, UavHoldKeepsUgvsStill) {
   ControllerCore core = make(control::Scheme::kScheme2, "uav_hold");
   feed_oa(core, 1.0, {1, 2, 3, 4});

@@ -105,6 +105,7 @@ class StepDriver {
   double last_tick_s_ = 0.0;
   std::int64_t last_clock_wall_ns_ = 0;
   std::map<std::string, std::map<std::uint64_t, std::vector<runtime::Mark>>> upstream_done_;
+  std::set<std::string> late_upstream_;  ///< missed a tick: not waited for until it is back
 
   std::atomic<std::uint64_t> ticks_{0};
   std::atomic<std::uint64_t> timeouts_{0};

@@ -66,7 +66,8 @@ struct TopicDef {
   X(kOdometry, "coop/ugv/odometry", Odometry, "estimation.idl", "stream", 100.0, 0.0, true)        \
   X(kEstimates, "coop/localizer/estimates", RelativeEstimates, "estimation.idl", "stream", 30.0,   \
     0.0, false)                                                                                    \
-  X(kObstacleAvoidance, "coop/ugv/oa", ObstacleAvoidance, "task.idl", "stream", 100.0, 0.0, true)  \
+  X(kObstacleAvoidance, "coop/ugv/oa", ObstacleAvoidance, "task.idl", "presence", 100.0, 0.0,      \
+    true)                                                                                          \
   X(kWeightingGain, "coop/weighting/gain", WeightingGain, "task.idl", "stream", 100.0, 0.0, false) \
   X(kMission, "coop/mission", MissionSettings, "task.idl", "state", 0.0, 0.0, false)               \
   X(kTaskStatus, "coop/controller/status", TaskStatus, "task.idl", "stream", 100.0, 0.0, false)    \

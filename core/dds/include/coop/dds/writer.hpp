@@ -85,7 +85,12 @@ class Writer {
     h.seq(++seq_);
     h.wall_time_ns(runtime::wall_time_ns());
     h.sender(participant_.name());
-    if (h.origin().wall_time_ns() == 0) {
+    // No origin yet, or the one this writer stamped last time (a message object reused by its
+    // publisher): the sample is its own origin. A derived sample keeps the caller's origin.
+    if (h.origin().wall_time_ns() == 0 ||
+        (auto_origin_ns_ != 0 && h.origin().wall_time_ns() == auto_origin_ns_ &&
+         h.origin().sender() == h.sender())) {
+      auto_origin_ns_ = h.wall_time_ns();
       h.origin().sim_time_s(h.sim_time_s());
       h.origin().wall_time_ns(h.wall_time_ns());
       h.origin().seq(h.seq());
@@ -113,6 +118,7 @@ class Writer {
   detail::WriterListener listener_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   std::uint64_t seq_ = 0;
+  std::int64_t auto_origin_ns_ = 0;  ///< the origin write() stamped last
   std::uint64_t failed_ = 0;
 };
 

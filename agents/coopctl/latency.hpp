@@ -1,0 +1,34 @@
+/// @file
+/// `coopctl latency`: hop latency, jitter, losses and end-to-end latency along the control
+/// chain, per topic, from a recorded MCAP log or from live samples on a domain. Both feed the
+/// DDS-free statistics of latency_stats.hpp.
+#pragma once
+
+#include <string>
+
+#include "latency_stats.hpp"
+
+namespace coop::coopctl {
+
+/// Reads `path` (an MCAP recording of coop_record) and computes the figures; the receive time of
+/// a sample is its MCAP log_time (the recorder's wall clock at reception). Throws
+/// std::runtime_error naming the file when it cannot be read or is not MCAP; a truncated file
+/// (killed recorder) is read to its last complete record and noted in the report.
+latency::Report latency_from_mcap(const std::string& path);
+
+struct LiveLatencyOptions {
+  int domain = 0;
+  std::string profile;                 ///< participant profile ("" = default)
+  std::string time_mode = "realtime";  ///< lockstep: the readers use the _lockstep QoS variants
+  double duration_s = 10.0;
+};
+
+/// Subscribes to every topic of the table on the domain for the duration (or until SIGINT /
+/// SIGTERM) and computes the figures; receive time = wall clock in the reader callback.
+/// Throws coop::dds::DdsError when the participant cannot be created.
+latency::Report latency_live(const LiveLatencyOptions& options);
+
+/// `coopctl latency ...`; argv[0] is "latency". Returns the exit code (0, 1 failure, 2 usage).
+int latency_command(int argc, char** argv);
+
+}  // namespace coop::coopctl
