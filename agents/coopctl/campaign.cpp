@@ -106,16 +106,32 @@ CampaignOutcome judge_campaign(const RunSeries& run, const std::vector<RecordedE
         });
       }
     } else if (e.target == "uav") {
-      f.detection_rule = "simulator holds the UAV (stale command)";
-      det = first_status(statuses, e.t, next, [](const RecordedStatus& s) {
+      // The simulator holds the UAV once its command is stale; in lockstep the simulator may
+      // already be waiting for the dead agent (no sim time passes), so the supervisor's exit
+      // report counts as detection too.
+      f.detection_rule = "simulator holds the UAV (stale command) or the UAV agent's exit";
+      const double stale = first_status(statuses, e.t, next, [](const RecordedStatus& s) {
         return s.agent == "sim" && s.detail.find("cmd uav STALE") != std::string::npos;
       });
+      double exited = -1.0;
+      double restarted = -1.0;
+      for (const RecordedEvent& x : events) {
+        if (x.t >= e.t && x.t < next && x.target == "uav") {
+          if (x.kind == "exit" && exited < 0.0) exited = x.t;
+          if (x.kind == "restart" && restarted < 0.0) restarted = x.t;
+        }
+      }
+      det = stale >= 0.0 && (exited < 0.0 || stale < exited) ? stale : exited;
       if (det >= 0.0) {
-        const double fresh = first_status(statuses, det, next, [](const RecordedStatus& s) {
-          return s.agent == "sim" && s.detail.find("cmd uav fresh") != std::string::npos;
-        });
-        if (fresh >= 0.0) {
-          rec = first_task(run, fresh, next, [&](const TaskSample& x) {
+        double back = stale >= 0.0 ? first_status(statuses, stale, next,
+                                                  [](const RecordedStatus& s) {
+                                                    return s.agent == "sim" &&
+                                                           s.detail.find("cmd uav fresh") !=
+                                                               std::string::npos;
+                                                  })
+                                   : restarted;
+        if (back >= 0.0) {
+          rec = first_task(run, back, next, [&](const TaskSample& x) {
             return (x.flags & kSafe) == 0 && x.e_p_norm <= ok_ep;
           });
         }

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -20,6 +21,7 @@
 #include <fastdds/rtps/common/SerializedPayload.h>
 #include <gtest/gtest.h>
 
+#include "coop/dds/topics.hpp"
 #include "coop/mcap/reader.hpp"
 #include "sensorsPubSubTypes.h"
 #include "simPubSubTypes.h"
@@ -190,7 +192,7 @@ TEST(McapRecord, SigtermWritesACompleteFileWithTheWireBytes) {
   expect_in_order(beats_of(messages, "hb_term"), 40);
   // Every table topic has its channel; the payload is the wire's XCDR1 (little-endian CDR
   // encapsulation) and re-encodes to the same bytes.
-  EXPECT_EQ(r.channels().size(), 23u);
+  EXPECT_EQ(r.channels().size(), coop::dds::all_topics().size()) << "one channel per topic";
   const mcap::Channel* events = r.find_channel("coop/events");
   ASSERT_NE(events, nullptr);
   EXPECT_EQ(r.schemas().at(events->schema_id).name, "coop::TeamEvent");
@@ -308,7 +310,11 @@ TEST(McapRecord, OfficialTypeScriptReaderAndFoxgloveDecoderAcceptARecording) {
   text << in.rdbuf();
   EXPECT_EQ(check, 0) << text.str();
   EXPECT_NE(text.str().find("ok: "), std::string::npos) << text.str();
-  EXPECT_NE(text.str().find("21 omgidl schemas parsed"), std::string::npos) << text.str();
+  std::set<std::string_view> types;  // one schema per type (some types serve two topics)
+  for (const auto& t : coop::dds::all_topics()) types.insert(t.type_name);
+  EXPECT_NE(text.str().find(std::to_string(types.size()) + " omgidl schemas parsed"),
+            std::string::npos)
+      << text.str();
   for (const std::string& f : {out, json, check_log, log}) {
     std::remove(f.c_str());
   }

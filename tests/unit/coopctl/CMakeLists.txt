@@ -10,5 +10,6 @@ if(TARGET coop_coopctl_rate)
   coop_add_unit_test(coop_coopctl_rate_test SOURCES rate_meter_test.cpp LIBS coop_coopctl_rate)
 endif()
 if(TARGET coop_coopctl_report)
-  coop_add_unit_test(coop_coopctl_compare_test SOURCES compare_test.cpp LIBS coop_coopctl_report)
+  coop_add_unit_test(coop_coopctl_compare_test SOURCES compare_test.cpp campaign_test.cpp
+                     LIBS coop_coopctl_report)
 endif()
