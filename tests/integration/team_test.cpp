@@ -474,5 +474,98 @@ TEST(Team, FrozenUgvLeavesTheActiveSetWithinTheLivelinessLeaseAndRejoinsWhenThaw
       << log;
 }
 
+/// Processes of the team on `domain` still alive (any coop process started with --domain D).
+std::vector<pid_t> team_processes(int domain) {
+  std::vector<pid_t> out;
+  const std::string want = std::string("--domain") + '\0' + std::to_string(domain) + '\0';
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string pid = entry.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(entry.path() / "cmdline", std::ios::binary);
+    const std::string cmdline((std::istreambuf_iterator<char>(in)),
+                              std::istreambuf_iterator<char>());
+    if (cmdline.find(want) != std::string::npos && cmdline.find("coopctl") == std::string::npos) {
+      out.push_back(static_cast<pid_t>(std::stol(pid)));
+    }
+  }
+  return out;
+}
+
+// The localizer dies: every robot is held safe (the controller's estimate goes stale), and the
+// team resumes on its own once coopctl has restarted it. Then the simulator dies: coopctl
+// stops the team and says why, the recording stays readable, no process is left behind.
+TEST(Team, LocalizerLossHoldsTheTeamSafeUntilItIsBackAndASimulatorLossEndsTheRunCleanly) {
+  using Clock = std::chrono::steady_clock;
+  const int domain = unique_domain();
+  RealtimeStatusWatch obs(domain);
+  const std::string out = "/tmp/coop-team-loc-" + std::to_string(getpid());
+  Process ctl({bin("agents/coopctl/coopctl"), "launch", scenario("paper_sim1_scheme2"), "--domain",
+               std::to_string(domain), "--out", out, "--time-mode", "realtime", "--duration", "120",
+               "--restart-delay", "1"});
+  const auto wait_for = [&](auto pred, std::chrono::milliseconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    while (Clock::now() < deadline) {
+      if (pred(obs.last())) return true;
+      std::this_thread::sleep_for(2ms);
+    }
+    return false;
+  };
+  ASSERT_TRUE(wait_for(
+      [](const RealtimeStatusWatch::Seen& x) { return x.active == 4 && x.t > 3.0 && x.e_p < 0.01; },
+      120s))
+      << ctl.stdout_text() << ctl.stderr_text();
+  const pid_t localizer = find_agent("localizer", domain);
+  ASSERT_GT(localizer, 0);
+  const auto killed_at = Clock::now();
+  ASSERT_EQ(::kill(localizer, SIGKILL), 0);
+  ASSERT_TRUE(wait_for([](const RealtimeStatusWatch::Seen& x) { return (x.flags & 1u) != 0; }, 5s))
+      << "no safe hold after the localizer died";
+  const double hold_s = std::chrono::duration<double>(Clock::now() - killed_at).count();
+  ASSERT_TRUE(wait_for(
+      [](const RealtimeStatusWatch::Seen& x) {
+        return (x.flags & 1u) == 0 && x.active == 4 && x.e_p < 0.01;
+      },
+      30s))
+      << "the team did not resume after the localizer's restart";
+  const double resume_s = std::chrono::duration<double>(Clock::now() - killed_at).count();
+  std::printf("localizer killed: safe hold after %.0f ms, resumed (|e_p| < 0.01) after %.2f s\n",
+              1e3 * hold_s, resume_s);
+  EXPECT_LT(hold_s, 1.0) << "the 0.2 s estimate timeout plus a cycle";
+
+  const pid_t sim = find_agent("sim", domain);
+  ASSERT_GT(sim, 0);
+  ASSERT_EQ(::kill(sim, SIGKILL), 0);
+  const auto rc = ctl.wait(30s);
+  ASSERT_TRUE(rc.has_value()) << "coopctl did not end the run";
+  EXPECT_EQ(*rc, 1);
+  EXPECT_NE(ctl.stderr_text().find("the simulator failed"), std::string::npos) << ctl.stderr_text();
+  EXPECT_TRUE(team_processes(domain).empty()) << "processes left behind";
+  EXPECT_TRUE(std::filesystem::exists(out + "/report/summary.json")) << ctl.stdout_text();
+}
+
+// coopctl killed with -9: every process of its team exits on its own (parent-death signal).
+TEST(Team, KillingCoopctlLeavesNoOrphans) {
+  const int domain = unique_domain();
+  RealtimeStatusWatch obs(domain);
+  const std::string out = "/tmp/coop-team-orphans-" + std::to_string(getpid());
+  Process ctl({bin("agents/coopctl/coopctl"), "launch", scenario("paper_sim1_scheme2"), "--domain",
+               std::to_string(domain), "--out", out, "--time-mode", "realtime", "--duration",
+               "120"});
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  while (std::chrono::steady_clock::now() < deadline && obs.last().active != 4) {
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_EQ(obs.last().active, 4u) << ctl.stdout_text() << ctl.stderr_text();
+  ASSERT_EQ(team_processes(domain).size(), 11u) << "recorder, mission, localizer, controller, "
+                                                   "weighting, uav, 4 UGVs, sim";
+  ctl.signal(SIGKILL);
+  ASSERT_TRUE(ctl.wait(10s).has_value());
+  const auto gone_by = std::chrono::steady_clock::now() + 10s;
+  while (std::chrono::steady_clock::now() < gone_by && !team_processes(domain).empty()) {
+    std::this_thread::sleep_for(50ms);
+  }
+  EXPECT_TRUE(team_processes(domain).empty()) << "orphans left";
+}
+
 }  // namespace
 }  // namespace coop::testing
