@@ -16,6 +16,13 @@ control::Scheme scheme_from_scenario(scenario::Scheme s) {
 
 }  // namespace
 
+std::optional<control::Scheme> parse_scheme(const std::string& text) {
+  if (text == "1") return control::Scheme::kScheme1;
+  if (text == "2") return control::Scheme::kScheme2;
+  if (text == "2a") return control::Scheme::kScheme2Adaptive;
+  return std::nullopt;
+}
+
 const char* scheme_name(control::Scheme scheme) {
   switch (scheme) {
     case control::Scheme::kScheme1:

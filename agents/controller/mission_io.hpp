@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
+#include <string>
 
 #include "coop/control/controller.hpp"
 #include "scenario.pb.h"
@@ -14,6 +16,8 @@ control::Mission mission_from_scenario(const scenario::Mission& m);
 control::Mission mission_from_idl(const coop::MissionSettings& m);
 void mission_to_idl(const control::Mission& m, coop::MissionSettings& out);
 const char* scheme_name(control::Scheme scheme);
+/// "1", "2" or "2a" (the command-line spelling of the schemes); nullopt for anything else.
+std::optional<control::Scheme> parse_scheme(const std::string& text);
 
 /// Which coop/mission samples to consider: the topic may have several writers (the team's
 /// coop_mission, `coopctl mission`), and a late joiner receives their transient-local samples in

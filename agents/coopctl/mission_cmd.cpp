@@ -151,16 +151,12 @@ int mission_command(int argc, char** argv) {
     }
     bool changed = false;
     if (!scheme.empty()) {
-      if (scheme == "1") {
-        m.scheme = control::Scheme::kScheme1;
-      } else if (scheme == "2") {
-        m.scheme = control::Scheme::kScheme2;
-      } else if (scheme == "2a") {
-        m.scheme = control::Scheme::kScheme2Adaptive;
-      } else {
+      const auto parsed = controller::parse_scheme(scheme);
+      if (!parsed) {
         std::fprintf(stderr, "coopctl mission: --scheme must be 1, 2 or 2a\n");
         return 2;
       }
+      m.scheme = *parsed;
       changed = true;
     }
     if (!formation.empty()) {

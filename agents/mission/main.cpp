@@ -42,15 +42,11 @@ int main(int argc, char** argv) {
       m = coop::controller::mission_from_scenario(s.mission());
     }
     if (!scheme.empty()) {
-      if (scheme == "1") {
-        m.scheme = coop::control::Scheme::kScheme1;
-      } else if (scheme == "2") {
-        m.scheme = coop::control::Scheme::kScheme2;
-      } else if (scheme == "2a") {
-        m.scheme = coop::control::Scheme::kScheme2Adaptive;
-      } else {
+      const auto parsed = coop::controller::parse_scheme(scheme);
+      if (!parsed) {
         throw std::invalid_argument("--scheme must be 1, 2 or 2a");
       }
+      m.scheme = *parsed;
     }
     if (!std::isnan(gamma_star)) m.gamma_star = gamma_star;
     if (!std::isnan(radius)) m.formation_radius_m = radius;

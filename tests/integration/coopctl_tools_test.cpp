@@ -26,32 +26,12 @@ using namespace std::chrono_literals;
 
 std::string coopctl() { return bin("agents/coopctl/coopctl"); }
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
 /// Runs a coopctl tool to completion; returns its exit code and stdout.
 std::pair<int, std::string> run(std::vector<std::string> args, std::chrono::seconds timeout = 30s) {
   args.insert(args.begin(), coopctl());
   Process p(args);
   const auto rc = p.wait(timeout);
   return {rc.value_or(-1), p.stdout_text() + p.stderr_text()};
-}
-
-/// The pid of the coop process started with `--name NAME --domain DOMAIN`, or -1.
-pid_t find_agent(const std::string& name, int domain) {
-  const std::string want = std::string("--name") + '\0' + name + '\0' + "--domain" + '\0' +
-                           std::to_string(domain) + '\0';
-  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
-    const std::string pid = entry.path().filename().string();
-    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream in(entry.path() / "cmdline", std::ios::binary);
-    const std::string cmdline((std::istreambuf_iterator<char>(in)),
-                              std::istreambuf_iterator<char>());
-    if (cmdline.find(want) != std::string::npos) return static_cast<pid_t>(std::stol(pid));
-  }
-  return -1;
 }
 
 TEST(CoopctlTools, EchoHzMissionAndExportAgainstALiveTeam) {
@@ -205,6 +185,9 @@ TEST(CoopctlTools, ScheduledAndRequestedFaultsAreInjectedRecordedAndSurvived) {
   EXPECT_LT(std::stod(m[1]), 0.01) << summary;
 }
 
+// Realtime: in lockstep a killed agent stalls the simulator for the lockstep timeout, and a
+// restart within that stall can come back before the controller (which judges staleness in
+// sim time) ever drops it; the team survives, but the fault is then not seen as such.
 TEST(CoopctlTools, ASeededFaultCampaignIsDetectedAndRecoveredWithNothingLost) {
   const int domain = unique_domain();
   const std::string out = "/tmp/coop-campaign-" + std::to_string(getpid());
@@ -212,8 +195,8 @@ TEST(CoopctlTools, ASeededFaultCampaignIsDetectedAndRecoveredWithNothingLost) {
   auto [rc, text] =
       run({"faults",
            std::string(COOP_SOURCE_DIR) + "/launch_scripts/scenarios/paper_sim1_scheme2.txtpb",
-           "--events", "5", "--seed", "3", "--spacing", "6", "--domain", std::to_string(domain),
-           "--out", out, "--json", out + "/campaign.json"},
+           "--events", "5", "--seed", "3", "--spacing", "6", "--time-mode", "realtime", "--domain",
+           std::to_string(domain), "--out", out, "--json", out + "/campaign.json"},
           240s);
   EXPECT_EQ(rc, 0) << text;
   EXPECT_NE(text.find("fault campaign: 5 event(s), seed 3"), std::string::npos) << text;

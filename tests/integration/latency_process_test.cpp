@@ -35,14 +35,9 @@ using google::protobuf::Value;
 
 std::string coopctl() { return bin("agents/coopctl/coopctl"); }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
 Struct parse_json(const std::string& path) {
   Struct s;
-  const auto status = google::protobuf::util::JsonStringToMessage(read_text(path), &s);
+  const auto status = google::protobuf::util::JsonStringToMessage(read_file(path), &s);
   EXPECT_TRUE(status.ok()) << path << ": " << status.ToString();
   return s;
 }
@@ -143,7 +138,7 @@ TEST(Latency, LockstepRecordingGivesSaneFigures) {
   // A copy cut in the middle (a killed recorder) is read to its last complete record.
   const std::string cut = out + "/cut.mcap";
   {
-    const std::string bytes = read_text(out + "/recording.mcap");
+    const std::string bytes = read_file(out + "/recording.mcap");
     std::ofstream(cut, std::ios::binary).write(bytes.data(), bytes.size() / 2);
   }
   Process partial({coopctl(), "latency", cut});

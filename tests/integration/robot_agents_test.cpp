@@ -38,13 +38,6 @@ std::string write_file(const std::string& name, const std::string& text) {
   return path;
 }
 
-std::string read(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // Dynamic mode: noisy sensors, gusty wind, a cylinder ahead of UGV 1.
 const char* kDynamic = R"(name: "robots_dynamic"
 uav { position_m { x: 0 y: 0 z: 1.5 } }
@@ -195,7 +188,7 @@ TeamRun run_lockstep_team(const std::string& scenario, bool ideal, const std::st
   EXPECT_EQ(run.logs.find("lockstep tick"), std::string::npos) << "a lockstep wait timed out:\n"
                                                                << run.logs;
   EXPECT_EQ(agent_logs.find("rejected"), std::string::npos) << agent_logs;
-  run.truth = read(out);
+  run.truth = read_file(out);
   std::remove(out.c_str());
   return run;
 }

@@ -24,13 +24,6 @@ std::string write_scenario(const std::string& name, const std::string& text) {
   return path;
 }
 
-std::string read(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 const char* kWindy = R"(name: "windy"
 uav { position_m { x: 0 y: 0 z: 1.5 } }
 ugvs { id: 1 position_m { x: 0.5 y: 0 } }
@@ -54,7 +47,7 @@ std::string run_lockstep(const std::string& scenario, const std::string& tag, un
   EXPECT_EQ(s.stdout_text().find("lockstep tick"), std::string::npos)
       << "a lockstep wait timed out:\n"
       << s.stdout_text();
-  return read(out);
+  return read_file(out);
 }
 
 TEST(SimProcess, LockstepRunsWithTheSameSeedAreBitIdentical) {

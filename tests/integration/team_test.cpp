@@ -108,21 +108,6 @@ class Observer {
   double last_truth_t_ = 0.0;
 };
 
-/// The pid of the coop process started with `--name NAME --domain DOMAIN`, or -1.
-pid_t find_agent(const std::string& name, int domain) {
-  const std::string want = std::string("--name") + '\0' + name + '\0' + "--domain" + '\0' +
-                           std::to_string(domain) + '\0';
-  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
-    const std::string pid = entry.path().filename().string();
-    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream in(entry.path() / "cmdline", std::ios::binary);
-    const std::string cmdline((std::istreambuf_iterator<char>(in)),
-                              std::istreambuf_iterator<char>());
-    if (cmdline.find(want) != std::string::npos) return static_cast<pid_t>(std::stol(pid));
-  }
-  return -1;
-}
-
 std::string scenario(const std::string& name) {
   return std::string(COOP_SOURCE_DIR) + "/launch_scripts/scenarios/" + name + ".txtpb";
 }
@@ -472,23 +457,6 @@ TEST(Team, FrozenUgvLeavesTheActiveSetWithinTheLivelinessLeaseAndRejoinsWhenThaw
   EXPECT_NE(log.find("-> {1,2,3} (N = 3); UGV 4: liveliness lost (lease 250 ms)"),
             std::string::npos)
       << log;
-}
-
-/// Processes of the team on `domain` still alive (any coop process started with --domain D).
-std::vector<pid_t> team_processes(int domain) {
-  std::vector<pid_t> out;
-  const std::string want = std::string("--domain") + '\0' + std::to_string(domain) + '\0';
-  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
-    const std::string pid = entry.path().filename().string();
-    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream in(entry.path() / "cmdline", std::ios::binary);
-    const std::string cmdline((std::istreambuf_iterator<char>(in)),
-                              std::istreambuf_iterator<char>());
-    if (cmdline.find(want) != std::string::npos && cmdline.find("coopctl") == std::string::npos) {
-      out.push_back(static_cast<pid_t>(std::stol(pid)));
-    }
-  }
-  return out;
 }
 
 // The localizer dies: every robot is held safe (the controller's estimate goes stale), and the

@@ -7,7 +7,9 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -20,14 +22,7 @@ namespace coop::testing {
 
 std::string bin(const std::string& relative) { return std::string(COOP_BIN_DIR) + "/" + relative; }
 
-namespace {
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-}  // namespace
+namespace {}  // namespace
 
 Process::Process(std::vector<std::string> argv, std::map<std::string, std::string> env) {
   char dir_template[] = "/tmp/coop-test-XXXXXX";
@@ -103,6 +98,39 @@ std::optional<int> Process::wait(std::chrono::milliseconds timeout) {
 
 std::string Process::stdout_text() const { return read_file(out_path_); }
 std::string Process::stderr_text() const { return read_file(err_path_); }
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+namespace {
+/// Pids whose command line contains `needle` (and not `except`, when given).
+std::vector<pid_t> processes_with(const std::string& needle, const std::string& except) {
+  std::vector<pid_t> out;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string pid = entry.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    const std::string cmdline = read_file((entry.path() / "cmdline").string());
+    if (cmdline.find(needle) != std::string::npos &&
+        (except.empty() || cmdline.find(except) == std::string::npos)) {
+      out.push_back(static_cast<pid_t>(std::stol(pid)));
+    }
+  }
+  return out;
+}
+}  // namespace
+
+pid_t find_agent(const std::string& name, int domain) {
+  const auto pids = processes_with(std::string("--name") + '\0' + name + '\0' + "--domain" + '\0' +
+                                       std::to_string(domain) + '\0',
+                                   "");
+  return pids.empty() ? -1 : pids.front();
+}
+
+std::vector<pid_t> team_processes(int domain) {
+  return processes_with(std::string("--domain") + '\0' + std::to_string(domain) + '\0', "coopctl");
+}
 
 int unique_domain() {
   // Spread over 100..199 by pid, so parallel ctest runs rarely share a domain.

@@ -42,4 +42,13 @@ class Process {
 /// A DDS domain id unlikely to be used by a concurrently running test.
 int unique_domain();
 
+/// The whole content of a file (binary-safe); empty if it cannot be read.
+std::string read_file(const std::string& path);
+
+/// The pid of the coop process started with `--name NAME --domain DOMAIN`, or -1.
+pid_t find_agent(const std::string& name, int domain);
+
+/// Every live process started with `--domain DOMAIN` except coopctl itself.
+std::vector<pid_t> team_processes(int domain);
+
 }  // namespace coop::testing

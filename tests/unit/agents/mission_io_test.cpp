@@ -25,6 +25,14 @@ TEST(RevisionGate, RevisionZeroIsAcceptedFirst) {
   EXPECT_TRUE(g.newer(1));
 }
 
+TEST(MissionIo, SchemesByTheirCommandLineNames) {
+  EXPECT_EQ(parse_scheme("1"), control::Scheme::kScheme1);
+  EXPECT_EQ(parse_scheme("2"), control::Scheme::kScheme2);
+  EXPECT_EQ(parse_scheme("2a"), control::Scheme::kScheme2Adaptive);
+  EXPECT_FALSE(parse_scheme("3").has_value());
+  EXPECT_FALSE(parse_scheme("").has_value());
+}
+
 TEST(MissionIo, IdlRoundTripKeepsEveryField) {
   control::Mission m;
   m.sigma_star = {0.1, -0.2};
