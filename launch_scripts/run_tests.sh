@@ -24,7 +24,9 @@ ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" --timeout 300
 if [ -z "${COOP_SKIP_SANITIZERS:-}" ]; then
   echo "== coop unit tests under ASan + UBSan"
   if [ ! -f "$ASAN_BUILD/CMakeCache.txt" ]; then
+    # -O1 and line tables only (-g1): what ASan recommends, and much quicker to build than -O2 -g.
     cmake -S "$ROOT" -B "$ASAN_BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCOOP_SANITIZE=ON \
+      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
       -DCOOP_BUILD_BENCHMARKS=OFF
   fi
   cmake --build "$ASAN_BUILD" -j "$JOBS" --target coop_unit_tests
