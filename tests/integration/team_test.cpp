@@ -359,6 +359,16 @@ class RealtimeStatusWatch {
     std::lock_guard<std::mutex> lock(mutex_);
     return seen_.empty() ? Seen{} : seen_.back();
   }
+  /// Polls the latest sample until `pred(it)` holds; false after `timeout`.
+  template <class Pred>
+  bool wait_for(Pred pred, std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (pred(last())) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return false;
+  }
 
  private:
   dds::Participant participant_;
@@ -380,12 +390,7 @@ TEST(Team, FrozenUgvLeavesTheActiveSetWithinTheLivelinessLeaseAndRejoinsWhenThaw
                std::to_string(domain), "--out", out, "--time-mode", "realtime", "--duration",
                "120"});
   const auto wait_for = [&](auto pred, std::chrono::milliseconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    while (Clock::now() < deadline) {
-      if (pred(obs.last())) return true;
-      std::this_thread::sleep_for(2ms);
-    }
-    return false;
+    return obs.wait_for(pred, timeout);
   };
   // Freeze UGV 4's agent once the task has converged over the 4 UGVs.
   ASSERT_TRUE(wait_for(
@@ -471,12 +476,7 @@ TEST(Team, LocalizerLossHoldsTheTeamSafeUntilItIsBackAndASimulatorLossEndsTheRun
                std::to_string(domain), "--out", out, "--time-mode", "realtime", "--duration", "120",
                "--restart-delay", "1"});
   const auto wait_for = [&](auto pred, std::chrono::milliseconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    while (Clock::now() < deadline) {
-      if (pred(obs.last())) return true;
-      std::this_thread::sleep_for(2ms);
-    }
-    return false;
+    return obs.wait_for(pred, timeout);
   };
   ASSERT_TRUE(wait_for(
       [](const RealtimeStatusWatch::Seen& x) { return x.active == 4 && x.t > 3.0 && x.e_p < 0.01; },
