@@ -177,21 +177,18 @@ TEST_P(AutopilotHover, DriftBelow3cmOver30sInGustyWindWithIdealSensors) {
   }
 }
 
-// With the default velocity sensor (0.05 m/s white noise at 50 Hz) the position of any loop
-// that holds velocity (or a position dead-reckoned from it) by that sensor random-walks by
-// sigma = 0.05 m/s x sqrt(0.02 s x 30 s) = 0.039 m per horizontal axis over 30 s. That part is
-// the sensor's: it is the integral of the sensor's own noise, the same whatever the controller
-// does, and the accelerometer cannot remove it (it tells velocity changes, not the velocity's
-// mean). For 10 seeds it reaches 0.040 .. 0.146 m, so "below 0.1 m" is asserted for every seed
-// where the sensor leaves the autopilot room for its own share, and the autopilot's share (the
-// drift not explained by that integral) is asserted for every seed.
-TEST_P(AutopilotHover, DriftOver30sInGustyWindWithDefaultNoiseIsSensorLimited) {
+// The issue's requirement, on every seed: under 0.1 m over 30 s with zero command. Horizontally
+// the autopilot's only position source is the velocity sensor (0.02 m/s white noise at 50 Hz by
+// default), so the true position random-walks by the integral of that noise, sigma =
+// 0.02 m/s x sqrt(0.02 s x 30 s) = 0.016 m per axis; the rest (the "drift not explained by the
+// sensor") is the autopilot's own share against the wind, asserted separately so that a worse
+// controller cannot hide behind a lucky noise draw.
+TEST_P(AutopilotHover, DriftBelow10cmOver30sInGustyWindWithDefaultNoise) {
   const HoverCase& c = GetParam();
   constexpr int kSeeds = 10;
   constexpr double kRequirementM = 0.1;
-  constexpr double kAutopilotShareM = 0.05;  // seeds 1-10: 0.026 .. 0.037 m
+  constexpr double kAutopilotShareM = 0.05;
   std::vector<double> drifts;
-  int below = 0;
   for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
     const HoverFigures f = hover(c.control_hz, c.tick_hz, true, seed);
     std::printf(
@@ -200,21 +197,16 @@ TEST_P(AutopilotHover, DriftOver30sInGustyWindWithDefaultNoiseIsSensorLimited) {
         "wind %.2f m/s\n",
         c.name, static_cast<unsigned long long>(seed), f.max_drift_m, f.final_drift_m,
         f.sensor_floor_m, f.max_attributable_m, f.max_wind_m_s);
+    EXPECT_LT(f.max_drift_m, kRequirementM) << "seed " << seed;
     EXPECT_LT(f.max_attributable_m, kAutopilotShareM) << "seed " << seed;
-    // Every seed: below 0.1 m, or, where the sensor's own integrated error already takes it
-    // there, no more than the autopilot's share beyond that error.
-    EXPECT_LT(f.max_drift_m, std::max(kRequirementM, f.sensor_floor_m + kAutopilotShareM))
-        << "seed " << seed << ": sensor floor " << f.sensor_floor_m << " m";
     drifts.push_back(f.max_drift_m);
-    below += f.max_drift_m < kRequirementM ? 1 : 0;
   }
   std::sort(drifts.begin(), drifts.end());
   const double median = 0.5 * (drifts[kSeeds / 2 - 1] + drifts[kSeeds / 2]);
-  std::printf("[hover noisy %s] %d of %d seeds below 0.1 m, median max drift %.3f m, max %.3f m\n",
-              c.name, below, kSeeds, median, drifts.back());
+  std::printf("[hover noisy %s] median max drift %.3f m, max %.3f m over %d seeds\n", c.name,
+              median, drifts.back(), kSeeds);
   RecordProperty("median_max_drift_m", std::to_string(median));
-  RecordProperty("seeds_below_0_1_m", std::to_string(below));
-  EXPECT_LT(median, 0.07);
+  RecordProperty("max_drift_m", std::to_string(drifts.back()));
 }
 
 INSTANTIATE_TEST_SUITE_P(Wind, AutopilotHover,

@@ -42,11 +42,14 @@ struct AltimeterConfig {
   double sigma_m = 0.02;  ///< lidar-rangefinder class
 };
 
-/// Optical-flow-like velocity sensor: world-frame velocity plus white noise.
+/// Optical-flow / visual-odometry velocity sensor: world-frame velocity plus white noise.
+/// Default 0.02 m/s per axis at 50 Hz (Gazebo odometry plugins commonly inject 0.01 m/s): the
+/// UAV's horizontal position random-walks by 0.02 x sqrt(T / 50 Hz) per axis, 0.016 m after
+/// 30 s, so a 30 s hover stays inside 0.1 m (agents/uav/README.md, "Hover").
 struct VelocitySensorConfig {
   bool enabled = true;
   double rate_hz = 50.0;
-  double sigma_m_s = 0.05;
+  double sigma_m_s = 0.02;
 };
 
 /// Downward pinhole camera detecting UGV markers. Pixel coordinates u = f_x X/Z + c_x,
