@@ -117,6 +117,14 @@ RunSeries load_run(const std::string& path) {
   for (const auto& md : reader.metadata()) {
     const auto it = md.entries.find("scenario");
     if (it != md.entries.end()) run.scenario = it->second;
+    const auto seed = md.entries.find("seed");
+    if (seed != md.entries.end() && !seed->second.empty()) {
+      try {
+        run.seed = std::stoull(seed->second);
+      } catch (const std::exception&) {
+        run.warnings.push_back("metadata seed '" + seed->second + "' is not a number");
+      }
+    }
   }
   const auto by_time = [](const auto& a, const auto& b) { return a.t < b.t; };
   std::stable_sort(run.task.begin(), run.task.end(), by_time);
@@ -128,6 +136,7 @@ RunSeries load_run(const std::string& path) {
 summary::RunSummary summarize(const RunSeries& run) {
   summary::RunSummary s;
   s.set_scenario(run.scenario);
+  s.set_seed(run.seed);
   s.set_records(run.records);
   if (!run.task.empty()) {
     s.set_duration_s(run.task.back().t - run.task.front().t);

@@ -36,6 +36,7 @@ struct TruthSample {
 
 struct RunSeries {
   std::string scenario;
+  std::uint64_t seed = 0;  ///< the scenario's seed, from the recording's metadata
   std::vector<TaskSample> task;
   std::vector<std::pair<double, double>> max_v_oa;  ///< t, max_i |v_oa,i| (weighting gain)
   std::vector<TruthSample> truth;

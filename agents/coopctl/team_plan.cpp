@@ -91,7 +91,8 @@ std::vector<ProcessSpec> plan_team(const scenario::Scenario& s, const LaunchOpti
   if (!o.recording_path.empty()) {
     // First, so that it is matched before anything else publishes.
     add({"recorder", "recorder", {bin + "agents/recorder/coop_record"}, false},
-        {"--out", o.recording_path, "--scenario-name", s.name()});
+        {"--out", o.recording_path, "--scenario-name", s.name(), "--scenario-seed",
+         std::to_string(s.seed())});
     lockstep_agents.push_back("recorder");
   }
   add({"mission", "mission", {bin + "agents/mission/coop_mission"}, true},

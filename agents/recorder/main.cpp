@@ -25,6 +25,9 @@ int main(int argc, char** argv) {
   std::string scenario_name;
   runner.options().add("scenario-name", "scenario name stored in the file's metadata",
                        &scenario_name);
+  std::string scenario_seed;
+  runner.options().add("scenario-seed", "scenario seed stored in the file's metadata",
+                       &scenario_seed);
   runner.options().add("topics", "comma-separated topics to record (default: every topic)",
                        &topics);
   return runner.run(argc, argv, [&](coop::dds::AgentContext& ctx) {
@@ -38,7 +41,8 @@ int main(int argc, char** argv) {
                             {"time_mode", ctx.options().time_mode},
                             {"start_wall_time_ns", std::to_string(coop::runtime::wall_time_ns())},
                             {"pid", std::to_string(getpid())},
-                            {"scenario", scenario_name}};
+                            {"scenario", scenario_name},
+                            {"seed", scenario_seed}};
     coop::recorder::Recorder recorder(out_path, coop::recorder::table_topics(topics),
                                       coop::idl_text(), options);
     {

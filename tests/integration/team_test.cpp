@@ -255,6 +255,8 @@ TEST(Team, PaperGazeboInLockstepKeepsThePrimaryTaskThroughTheAvoidance) {
   EXPECT_LT(s.es_recovery_time_s(), 25.0);
   EXPECT_GT(s.min_obstacle_clearance_m(), 0.02) << "no contact with the obstacle";
   EXPECT_EQ(s.rejected_inputs(), 0u);
+  EXPECT_EQ(s.scenario(), "paper_gazebo");
+  EXPECT_EQ(s.seed(), 2u) << "the scenario's seed, carried through the recording's metadata";
 }
 
 TEST(Team, KilledUgvLeavesTheTeamAndItsRestartRejoinsTheLockstepAndTheTask) {
