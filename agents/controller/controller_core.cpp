@@ -40,6 +40,32 @@ void scale_to(Vector& v, double max_norm, bool& saturated) {
 
 }  // namespace
 
+std::optional<std::string> check_mission_plausible(const control::Mission& m,
+                                                   const MissionBounds& b) {
+  if (const auto err = control::check_mission(m)) {
+    return std::string(err->parameter) + " " + err->requirement;
+  }
+  const auto too_big = [](const char* name, double v, double max) -> std::optional<std::string> {
+    if (std::abs(v) <= max) return std::nullopt;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s must be at most %g (got %g)", name, max, v);
+    return std::string(buf);
+  };
+  std::optional<std::string> e;
+  if ((e = too_big("mission.k_p_1_s", m.k_p_1_s.cwiseAbs().maxCoeff(), b.max_gain_1_s)) ||
+      (e = too_big("mission.k_s_1_s", m.k_s_1_s, b.max_gain_1_s)) ||
+      (e = too_big("mission.sigma_star", m.sigma_star.norm(), b.max_sigma_star)) ||
+      (e = too_big("mission.gamma_star", m.gamma_star, b.max_gamma_star)) ||
+      (e = too_big("mission.formation_radius_m", m.formation_radius_m, b.max_formation_radius_m)) ||
+      (e = too_big("mission.v_nav_m_s", m.v_nav_m_s.norm(), b.max_nav_speed_m_s)) ||
+      (e = too_big("mission.w_A", m.w_A.cwiseAbs().maxCoeff(), b.max_weight)) ||
+      (e = too_big("mission.w_G", m.w_G, b.max_weight)) ||
+      (e = too_big("mission.k_oa_s_m", m.k_oa_s_m, b.max_k_oa_s_m))) {
+    return e;
+  }
+  return std::nullopt;
+}
+
 ControllerCore::ControllerCore(ControllerCoreConfig config,
                                std::unique_ptr<TaskController> controller,
                                const control::Mission& mission)
@@ -79,7 +105,9 @@ bool ControllerCore::known(std::uint32_t id) {
   if (team_.count(id) != 0) {
     return true;
   }
-  unknown_ids_.insert(id);
+  if (unknown_ids_.size() < 64) {
+    unknown_ids_.insert(id);
+  }
   return false;
 }
 
@@ -87,9 +115,17 @@ bool ControllerCore::on_estimate(const EstimateInput& e) {
   const double qn = e.attitude.coeffs().norm();
   if (!std::isfinite(e.sim_time_s) || !e.attitude.coeffs().allFinite() ||
       std::abs(qn - 1.0) > 1e-3 || !finite(e.omega_body_rad_s) ||
-      e.omega_body_rad_s.cwiseAbs().maxCoeff() > 50.0) {
+      e.omega_body_rad_s.cwiseAbs().maxCoeff() > 50.0 || from_future(e.sim_time_s)) {
     ++rejected_;
     return false;
+  }
+  // A corrupted entry makes the whole sample suspect: refused (the previous estimate stays
+  // fresh for estimate_timeout_s, and the next one is a camera frame away).
+  for (const auto& u : e.ugvs) {
+    if (!u.position_c_m.allFinite() || u.position_c_m.norm() > 1e3) {
+      ++rejected_;
+      return false;
+    }
   }
   EstimateInput clean = e;
   clean.ugvs.clear();
@@ -99,14 +135,13 @@ bool ControllerCore::on_estimate(const EstimateInput& e) {
       all_ok = false;
       continue;
     }
-    if (!u.position_c_m.allFinite() || u.position_c_m.norm() > 1e3) {
-      ++rejected_;
-      all_ok = false;
-      continue;
-    }
     clean.ugvs.push_back(u);
   }
+  if (!e.ugvs.empty() && clean.ugvs.empty()) {
+    return false;  // none of the team: not an estimate of this team (ids in unknown_ids())
+  }
   estimate_ = std::move(clean);
+  ++estimates_stored_;
   estimate_fresh_ = true;
   return all_ok;
 }
@@ -115,7 +150,8 @@ bool ControllerCore::on_oa(const OaInput& oa) {
   if (!known(oa.id)) {
     return false;
   }
-  if (!std::isfinite(oa.sim_time_s) || !oa.v_oa_m_s.allFinite() || oa.v_oa_m_s.norm() > 10.0) {
+  if (!std::isfinite(oa.sim_time_s) || !oa.v_oa_m_s.allFinite() || oa.v_oa_m_s.norm() > 10.0 ||
+      from_future(oa.sim_time_s)) {
     ++rejected_;
     return false;
   }
@@ -137,19 +173,26 @@ bool ControllerCore::on_ugv_liveliness(std::uint32_t id, bool alive) {
 }
 
 bool ControllerCore::on_gain(const GainInput& g) {
-  if (!std::isfinite(g.sim_time_s) || !std::isfinite(g.w_g) || g.w_g < 1.0 || g.w_g > 1e9) {
+  if (!std::isfinite(g.sim_time_s) || !std::isfinite(g.w_g) || g.w_g < 1.0 ||
+      g.w_g > MissionBounds{}.max_weight || from_future(g.sim_time_s)) {
     ++rejected_;
     return false;
+  }
+  if (gain_ && g.sim_time_s < gain_->sim_time_s) {
+    return true;  // received late: the newer one stays
+  }
+  if (gain_ && g.sim_time_s > gain_->sim_time_s) {
+    gain_before_ = gain_;
   }
   gain_ = g;
   return true;
 }
 
 bool ControllerCore::set_mission(const control::Mission& mission, std::string* why) {
-  if (const auto err = control::check_mission(mission)) {
+  if (auto err = check_mission_plausible(mission)) {
     ++rejected_;
     if (why != nullptr) {
-      *why = std::string(err->parameter) + " " + err->requirement;
+      *why = std::move(*err);
     }
     return false;
   }
@@ -166,6 +209,8 @@ void ControllerCore::safe(CycleResult& r, std::uint32_t flags) {
 }
 
 const CycleResult* ControllerCore::cycle(double now_s) {
+  has_now_ = true;
+  now_s_ = now_s;
   if (!estimate_) {
     return nullptr;
   }
@@ -272,11 +317,16 @@ const CycleResult* ControllerCore::cycle(double now_s) {
   r.w_G_broadcast.reset();
   r.w_G_wall_ns = 0;
   if (mission.scheme == control::Scheme::kScheme2Adaptive) {
-    const bool fresh = gain_ && now_s - gain_->sim_time_s <= config_.gain_timeout_s;
+    const std::optional<GainInput>* use = &gain_;
+    if (config_.gain_from_earlier_ticks && gain_ && !(gain_->sim_time_s < now_s - 1e-9)) {
+      use = &gain_before_;
+    }
+    const std::optional<GainInput>& gain = *use;
+    const bool fresh = gain && now_s - gain->sim_time_s <= config_.gain_timeout_s;
     if (fresh) {
-      input_.w_G_broadcast = gain_->w_g;
-      r.w_G_broadcast = gain_->w_g;
-      r.w_G_wall_ns = gain_->wall_time_ns;
+      input_.w_G_broadcast = gain->w_g;
+      r.w_G_broadcast = gain->w_g;
+      r.w_G_wall_ns = gain->wall_time_ns;
       if (gain_fallback_reported_) {
         r.events.push_back("weighting gain is back: Scheme 2 with adaptive W again");
         gain_fallback_reported_ = false;

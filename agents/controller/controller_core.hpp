@@ -54,10 +54,17 @@ struct ControllerCoreConfig {
   std::vector<std::uint32_t> team_ids;  ///< robot ids of the team; others are ignored
   double estimate_timeout_s = 0.2;      ///< older estimate: safe command, flag stale estimate
   double gain_timeout_s = 0.25;         ///< older w_G (Scheme 2a): fall back to Scheme 1
-  double alive_timeout_s = 0.5;         ///< a UGV whose v_oa stopped this long ago is dead
-  double command_valid_for_s = 0.2;     ///< validity stamped on every command
-  double max_uav_speed_m_s = 1.0;       ///< commands are scaled down to this (flag saturated)
+  /// Lockstep: a step at `now` uses the newest w_G stamped strictly before `now`. The weighting
+  /// agent computes the current tick's w_G beside this controller, so whether it arrived before
+  /// the step is a race; the previous tick's is always there (the tick's marks).
+  bool gain_from_earlier_ticks = false;
+  double alive_timeout_s = 0.5;      ///< a UGV whose v_oa stopped this long ago is dead
+  double command_valid_for_s = 0.2;  ///< validity stamped on every command
+  double max_uav_speed_m_s = 1.0;    ///< commands are scaled down to this (flag saturated)
   double max_ugv_speed_m_s = 0.4;
+  /// An input stamped more than this past the latest cycle's time is refused: it would stay
+  /// fresh that long, and commands stamped with it would shut out the robots' honest ones.
+  double max_input_lead_s = 1.0;
   /// Liveliness lease of the coop/ugv/oa writers (QoS "presence"), only named in the log line
   /// of a UGV dropped for lost liveliness; 0 = unknown (not named).
   double liveliness_lease_s = 0.25;
@@ -89,6 +96,24 @@ struct CycleResult {
   double cycle_time_us = 0.0;
 };
 
+/// Plausibility bounds of a mission received at run time (beyond control::check_mission, which
+/// only asks for finite, positive values): a gain of 1e300 is finite but would overflow the
+/// control law. Every scenario and mission in this repository is far inside them.
+struct MissionBounds {
+  double max_gain_1_s = 100.0;    ///< k_p (each axis) and k_s
+  double max_sigma_star = 10.0;   ///< |sigma*| (normalized image coordinates)
+  double max_gamma_star = 100.0;  ///< gamma*
+  double max_formation_radius_m = 100.0;
+  double max_nav_speed_m_s = 10.0;  ///< |v_nav|
+  double max_weight = 1e6;          ///< w_A (each axis) and w_G
+  double max_k_oa_s_m = 1e4;
+};
+
+/// control::check_mission, then the bounds; nullopt if the mission is acceptable, else
+/// "<parameter> <requirement> (got <value>)".
+std::optional<std::string> check_mission_plausible(const control::Mission& mission,
+                                                   const MissionBounds& bounds = {});
+
 /// Flag bits (same values as idl/task.idl).
 inline constexpr std::uint32_t kFlagSafeCommand = 1;
 inline constexpr std::uint32_t kFlagDamping = 2;
@@ -102,8 +127,11 @@ class ControllerCore {
   ControllerCore(ControllerCoreConfig config, std::unique_ptr<TaskController> controller,
                  const control::Mission& mission);
 
-  /// Each input returns false when rejected (non-finite, absurd, unknown id); rejections are
-  /// counted and never applied.
+  /// Each input returns false when rejected (non-finite, absurd, stamped in the future, unknown
+  /// id); rejections are counted in rejected() (unknown ids in unknown_ids()) and never applied.
+  /// An estimate is refused whole if any of its UGV entries is non-finite or absurd, or if none
+  /// of them is a team UGV; entries of unknown ids are dropped from an otherwise good one (which
+  /// then also returns false).
   bool on_estimate(const EstimateInput& estimate);
   bool on_oa(const OaInput& oa);
   bool on_gain(const GainInput& gain);
@@ -115,7 +143,8 @@ class ControllerCore {
   bool on_ugv_liveliness(std::uint32_t id, bool alive);
   /// True while UGV `id`'s v_oa writer is reported not alive (and no sample came since).
   bool liveliness_lost(std::uint32_t id) const { return liveliness_lost_.count(id) != 0; }
-  /// Replaces the mission if it is valid; otherwise keeps the current one and says why.
+  /// Replaces the mission if it is valid (check_mission_plausible: control::check_mission plus
+  /// plausibility bounds); otherwise keeps the current one and says why.
   bool set_mission(const control::Mission& mission, std::string* why);
 
   /// Runs one cycle if a new estimate arrived since the last one, or if the last estimate went
@@ -125,11 +154,16 @@ class ControllerCore {
   const control::Mission& mission() const { return mission_; }
   const char* kind() const { return controller_->kind(); }
   std::uint64_t rejected() const { return rejected_; }
-  /// Robot ids seen but not in the team (each reported once by the caller).
+  /// Estimates stored for the next cycle so far (all but the refused ones).
+  std::uint64_t estimates_stored() const { return estimates_stored_; }
+  /// Robot ids seen but not in the team (each reported once by the caller; the first 64).
   const std::set<std::uint32_t>& unknown_ids() const { return unknown_ids_; }
 
  private:
   bool known(std::uint32_t id);
+  bool from_future(double stamp_s) const {
+    return has_now_ && stamp_s > now_s_ + config_.max_input_lead_s;
+  }
   void safe(CycleResult& r, std::uint32_t flags);
 
   ControllerCoreConfig config_;
@@ -141,9 +175,13 @@ class ControllerCore {
   std::map<std::uint32_t, OaInput> oa_;
   std::set<std::uint32_t> liveliness_lost_;
   std::optional<GainInput> gain_;
+  std::optional<GainInput> gain_before_;  ///< the sample gain_ replaced
   std::vector<std::uint32_t> last_active_;
   bool gain_fallback_reported_ = false;
   std::uint64_t rejected_ = 0;
+  std::uint64_t estimates_stored_ = 0;
+  bool has_now_ = false;
+  double now_s_ = 0.0;  ///< time of the latest cycle()
   std::set<std::uint32_t> unknown_ids_;
   std::set<std::uint32_t> team_;
   control::StepInput input_;

@@ -3,6 +3,7 @@
 // each v_G,i and the task status. Several instances may run: the command topics use EXCLUSIVE
 // ownership, so the strongest live instance drives (hot standby). See README.md.
 #include <chrono>
+#include <functional>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -183,6 +184,7 @@ int main(int argc, char** argv) {
     config.team_ids = parse_ids(ugv_ids);
     config.virtual_level_camera = !real_camera;
     config.control.capacity = config.team_ids.size();
+    config.gain_from_earlier_ticks = ctx.lockstep();
     coop::control::Mission mission;
     if (!scenario_path.empty()) {
       const auto scenario = coop::scenario::load_scenario_file(scenario_path);
@@ -227,14 +229,23 @@ int main(int argc, char** argv) {
     coop::dds::Writer<coop::TaskStatus> status(p, coop::dds::topics::kTaskStatus);
     std::set<std::uint32_t> warned_ids;
     coop::Header last_origin_header;
+    // Realtime: set before the loop starts; one control cycle on each new estimate, run on the
+    // reader's thread (under `mutex`) instead of waiting for the next loop tick.
+    std::function<void()> on_new_estimate;
     coop::dds::Reader<coop::RelativeEstimates> estimates(
         p, coop::dds::topics::kEstimates,
         [&](const coop::RelativeEstimates& e, const eprosima::fastdds::dds::SampleInfo&) {
           std::lock_guard<std::mutex> lock(mutex);
+          const std::uint64_t stored = core.estimates_stored();
           if (!core.on_estimate(from_idl(e))) {
             ctx.count_rejected();
           }
-          last_origin_header = e.header();
+          if (core.estimates_stored() != stored) {
+            last_origin_header = e.header();  // the commands derive from this one now
+            if (on_new_estimate) {
+              on_new_estimate();
+            }
+          }
         });
     // Each v_oa writer's publication handle -> the robots it publishes (from the samples), so
     // that its liveliness (MANUAL_BY_TOPIC, QoS "presence") drops them from the active set.
@@ -243,11 +254,14 @@ int main(int argc, char** argv) {
         p, coop::dds::topics::kObstacleAvoidance,
         [&](const coop::ObstacleAvoidance& m, const eprosima::fastdds::dds::SampleInfo& info) {
           std::lock_guard<std::mutex> lock(mutex);
-          oa_writers.note_sample(writer_key(info.publication_handle), m.robot_id());
-          if (!core.on_oa({m.robot_id(),
-                           m.header().sim_time_s(),
-                           m.header().wall_time_ns(),
-                           {m.v_oa_m_s().x(), m.v_oa_m_s().y()}})) {
+          // Only an accepted sample maps its writer to the robot: a refused one (another
+          // writer's bad or foreign sample) must not make that writer's liveliness the robot's.
+          if (core.on_oa({m.robot_id(),
+                          m.header().sim_time_s(),
+                          m.header().wall_time_ns(),
+                          {m.v_oa_m_s().x(), m.v_oa_m_s().y()}})) {
+            oa_writers.note_sample(writer_key(info.publication_handle), m.robot_id());
+          } else {
             ctx.count_rejected();
           }
         });
@@ -274,7 +288,7 @@ int main(int argc, char** argv) {
         p, coop::dds::topics::kMission,
         [&](const coop::MissionSettings& m, const eprosima::fastdds::dds::SampleInfo&) {
           std::lock_guard<std::mutex> lock(mutex);
-          if (!revisions.newer(m.revision())) {
+          if (!revisions.is_newer(m.revision())) {
             spdlog::debug("mission revision {} from {}: not newer than {}, ignored", m.revision(),
                           m.header().sender().to_string(), revisions.last());
             return;
@@ -282,6 +296,7 @@ int main(int argc, char** argv) {
           std::string why;
           const auto before = core.mission().scheme;
           if (core.set_mission(coop::controller::mission_from_idl(m), &why)) {
+            revisions.accept(m.revision());
             applied_revision = m.revision();
             spdlog::info("mission revision {} from {}: {}{}", m.revision(),
                          m.header().sender().to_string(),
@@ -307,8 +322,7 @@ int main(int argc, char** argv) {
     coop::UgvVelocityCommand ugv_msg;
     coop::TaskStatus status_msg;
     bool safe_reported = false;
-    driver.run([&](double now_s) {
-      std::lock_guard<std::mutex> lock(mutex);
+    const auto run_cycle = [&](double now_s) {  // under `mutex`
       for (std::uint32_t id : core.unknown_ids()) {
         if (warned_ids.insert(id).second) {
           spdlog::warn("ignoring robot id {}: not in the team ({})", id, ugv_ids);
@@ -328,14 +342,7 @@ int main(int argc, char** argv) {
         safe_reported = safe;
       }
       coop::Origin origin = last_origin_header.origin();
-      uav_msg.header().sim_time_s(r->sim_time_s);
-      uav_msg.header().origin(origin);
-      uav_msg.velocity_m_s().x(r->v_A_m_s.x());
-      uav_msg.velocity_m_s().y(r->v_A_m_s.y());
-      uav_msg.velocity_m_s().z(r->v_A_m_s.z());
-      uav_msg.yaw_rate_rad_s(0.0);
-      uav_msg.valid_for_s(config.command_valid_for_s);
-      uav_cmd.write(uav_msg);
+      // The UGVs' commands first: each one is the next hop of a camera-to-wheel chain.
       for (const auto& [id, v] : r->ugv_commands) {
         ugv_msg.header().sim_time_s(r->sim_time_s);
         ugv_msg.header().origin(origin);
@@ -345,11 +352,38 @@ int main(int argc, char** argv) {
         ugv_msg.valid_for_s(config.command_valid_for_s);
         ugv_cmd.write(ugv_msg);
       }
+      uav_msg.header().sim_time_s(r->sim_time_s);
+      uav_msg.header().origin(origin);
+      uav_msg.velocity_m_s().x(r->v_A_m_s.x());
+      uav_msg.velocity_m_s().y(r->v_A_m_s.y());
+      uav_msg.velocity_m_s().z(r->v_A_m_s.z());
+      uav_msg.yaw_rate_rad_s(0.0);
+      uav_msg.valid_for_s(config.command_valid_for_s);
+      uav_cmd.write(uav_msg);
       status_msg.header().sim_time_s(r->sim_time_s);
       status_msg.header().origin(origin);
       fill_status(*r, core, ctx.name(), status_msg);
       status_msg.mission_revision(applied_revision);
       status.write(status_msg);
+    };
+    // Cleared before run_cycle goes out of scope (the estimate reader outlives it).
+    struct ClearOnExit {
+      std::mutex& mutex;
+      std::function<void()>& fn;
+      ~ClearOnExit() {
+        std::lock_guard<std::mutex> lock(mutex);
+        fn = nullptr;
+      }
+    } clear_on_exit{mutex, on_new_estimate};
+    if (!ctx.lockstep()) {
+      // The loop keeps looking at --rate for a stale estimate; in lockstep the StepDriver
+      // protocol alone decides when a cycle runs.
+      std::lock_guard<std::mutex> lock(mutex);
+      on_new_estimate = [&] { run_cycle(driver.sim_time_s()); };
+    }
+    driver.run([&](double now_s) {
+      std::lock_guard<std::mutex> lock(mutex);
+      run_cycle(now_s);
     });
     return 0;
   });

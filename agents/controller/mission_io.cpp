@@ -60,9 +60,22 @@ control::Mission mission_from_idl(const coop::MissionSettings& m) {
   c.v_nav_m_s = {m.nav_velocity_m_s().x(), m.nav_velocity_m_s().y()};
   c.k_p_1_s = {m.k_p().x(), m.k_p().y(), m.k_p().z()};
   c.k_s_1_s = m.k_s();
-  c.scheme = m.scheme() == coop::SCHEME_1   ? control::Scheme::kScheme1
-             : m.scheme() == coop::SCHEME_2 ? control::Scheme::kScheme2
-                                            : control::Scheme::kScheme2Adaptive;
+  switch (m.scheme()) {
+    case coop::SCHEME_1:
+      c.scheme = control::Scheme::kScheme1;
+      break;
+    case coop::SCHEME_2:
+      c.scheme = control::Scheme::kScheme2;
+      break;
+    case coop::SCHEME_2_ADAPTIVE:
+      c.scheme = control::Scheme::kScheme2Adaptive;
+      break;
+    default:
+      // Not a scheme (a corrupted or foreign sample): kept as such, so that check_mission
+      // refuses the mission instead of it silently becoming one of the schemes.
+      c.scheme = static_cast<control::Scheme>(static_cast<std::uint8_t>(m.scheme()));
+      break;
+  }
   c.w_A = {m.w_a().x(), m.w_a().y(), m.w_a().z()};
   c.w_G = m.w_g();
   c.k_oa_s_m = m.k_oa_s_m();

@@ -26,12 +26,19 @@ class RevisionGate {
  public:
   /// True (and remembered) if `revision` is newer than every revision seen before.
   bool newer(std::uint32_t revision) {
-    if (seen_ && revision <= last_) {
+    if (!is_newer(revision)) {
       return false;
     }
+    accept(revision);
+    return true;
+  }
+  /// True if `revision` is newer than every revision accepted so far (nothing remembered): a
+  /// receiver that refuses the mission does not accept() it, so a refused mission with a high
+  /// revision cannot shut out the valid ones that follow.
+  bool is_newer(std::uint32_t revision) const { return !seen_ || revision > last_; }
+  void accept(std::uint32_t revision) {
     seen_ = true;
     last_ = revision;
-    return true;
   }
   bool any() const { return seen_; }
   std::uint32_t last() const { return last_; }

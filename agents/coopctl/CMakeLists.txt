@@ -27,3 +27,34 @@ target_include_directories(coop_coopctl_latency_stats PUBLIC ${CMAKE_CURRENT_SOU
 coop_project_target(coop_coopctl_latency_stats)
 target_sources(coopctl PRIVATE latency.cpp bench.cpp)
 target_link_libraries(coopctl PRIVATE coop_coopctl_latency_stats coop_mcap coop_dds)
+
+# `coopctl sweep` (issue 9): grid parsing, cells, scenario generation, CSV, table and plots are
+# DDS-free and unit-tested; running the cells and the QoS probe are linked into coopctl.
+add_library(coop_coopctl_sweep STATIC sweep.cpp)
+target_include_directories(coop_coopctl_sweep PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(coop_coopctl_sweep PUBLIC coop_scenario coop_coopctl_latency_stats coop_proto)
+coop_project_target(coop_coopctl_sweep)
+target_sources(coopctl PRIVATE sweep_cmd.cpp ping.cpp)
+target_link_libraries(coopctl PRIVATE coop_coopctl_sweep)
+
+# One team over several hosts (issue 9): placement and command-line portability are DDS-free and
+# unit-tested; `coopctl host` (the per-machine daemon) and the launcher's side are in coopctl.
+add_library(coop_coopctl_hosts STATIC host_placement.cpp)
+target_include_directories(coop_coopctl_hosts PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(coop_coopctl_hosts PUBLIC coop_scenario)
+coop_project_target(coop_coopctl_hosts)
+target_sources(coopctl PRIVATE host_daemon.cpp host_launch.cpp)
+target_link_libraries(coopctl PRIVATE coop_coopctl_hosts)
+
+# `coopctl scale` (issue 9): /proc figures, expected matches from discovery, discovery time,
+# nominal rates, the N-UGV scenario, the table and JSON are DDS-free and unit-tested; launching
+# the teams and watching discovery are linked into coopctl.
+add_library(coop_coopctl_scale STATIC scale_stats.cpp)
+target_include_directories(coop_coopctl_scale PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(coop_coopctl_scale PUBLIC coop_scenario coop_coopctl_sweep coop_proto)
+coop_project_target(coop_coopctl_scale)
+target_sources(coopctl PRIVATE scale.cpp)
+set_source_files_properties(
+  scale.cpp PROPERTIES COMPILE_DEFINITIONS
+                       COOP_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/launch_scripts/scenarios")
+target_link_libraries(coopctl PRIVATE coop_coopctl_scale)

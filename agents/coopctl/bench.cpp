@@ -38,6 +38,7 @@
 #include "bench_stats.hpp"
 #include "coop/dds/participant.hpp"
 #include "coop/dds/reader.hpp"
+#include "coop/dds/shm_unicast.hpp"
 #include "coop/dds/writer.hpp"
 #include "coop/runtime/logging.hpp"
 #include "coop/runtime/options.hpp"
@@ -283,6 +284,7 @@ class BareParticipant {
     if (factory->get_participant_qos_from_profile(profile, qos) != dds::ReturnCode_t::RETCODE_OK) {
       throw dds::DdsError("participant profile '" + profile + "' not found in '" + file + "'");
     }
+    dds::apply_unicast_property(qos, profile);  // the same locators as a coop participant
     qos.name(name);
     participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), qos);
     if (participant_ == nullptr) {
@@ -309,6 +311,7 @@ class BareParticipant {
         dds::ReturnCode_t::RETCODE_OK) {
       throw dds::DdsError(std::string("writer profile '") + profile + "' not found");
     }
+    qos.data_sharing().off();  // as coop's endpoints (endpoints.cpp)
     fdds::DataWriter* w = publisher_->create_datawriter(this->topic(topic), qos);
     if (w == nullptr) throw dds::DdsError("cannot create the bare writer on " + topic);
     return w;
@@ -320,6 +323,7 @@ class BareParticipant {
         dds::ReturnCode_t::RETCODE_OK) {
       throw dds::DdsError(std::string("reader profile '") + profile + "' not found");
     }
+    qos.data_sharing().off();
     fdds::DataReader* r = subscriber_->create_datareader(this->topic(topic), qos, listener);
     if (r == nullptr) throw dds::DdsError("cannot create the bare reader on " + topic);
     return r;

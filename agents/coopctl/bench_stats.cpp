@@ -225,13 +225,7 @@ std::string format_table(const std::vector<Result>& results, const Conditions& c
 
 namespace {
 
-std::string json_distribution(const latency::Distribution& d) {
-  using latency::json_number;
-  return "{\"count\": " + std::to_string(d.count) + ", \"min\": " + json_number(d.min) +
-         ", \"p50\": " + json_number(d.p50) + ", \"p90\": " + json_number(d.p90) +
-         ", \"p99\": " + json_number(d.p99) + ", \"max\": " + json_number(d.max) +
-         ", \"mean\": " + json_number(d.mean) + ", \"std\": " + json_number(d.std) + "}";
-}
+using latency::json_distribution;
 
 }  // namespace
 

@@ -37,6 +37,30 @@ double first_status(const std::vector<RecordedStatus>& statuses, double from, do
 
 bool has_ugv(const TaskSample& x, std::uint32_t id) { return x.ugv_speed.count(id) != 0; }
 
+/// The earlier of two detection times (negative: none).
+double earliest(double a, double b) {
+  if (a < 0.0) return b;
+  if (b < 0.0) return a;
+  return std::min(a, b);
+}
+
+/// Lockstep: the simulator's first report (kind "lockstep": the agent dropped for a missed tick,
+/// or replaced by a new process) about `target` in [from, until), or -1. While the simulator
+/// waits for a dead agent no sim time passes, so the controller cannot see a process that is
+/// restarted within the lockstep timeout: the simulator, which waits for it, does.
+double lockstep_report(const std::vector<RecordedEvent>& events, const std::string& target,
+                       double from, double until) {
+  for (const RecordedEvent& x : events) {
+    if (x.kind == "lockstep" && x.target == target && x.t >= from && x.t < until &&
+        x.detail.rfind("is back", 0) != 0) {
+      return x.t;
+    }
+  }
+  return -1.0;
+}
+
+constexpr const char* kLockstepRule = "; lockstep: or the simulator drops or replaces it";
+
 constexpr std::uint32_t kSafe = 1;
 constexpr std::uint32_t kStaleEstimate = 16;
 
@@ -86,10 +110,13 @@ CampaignOutcome judge_campaign(const RunSeries& run, const std::vector<RecordedE
     const double ok_ep = std::max(0.02, 1.5 * before);
     double det = -1.0;
     double rec = -1.0;
+    const double lockstep = lockstep_report(events, e.target, e.t, next);
     if (e.target.rfind("ugv_", 0) == 0) {
       const auto id = static_cast<std::uint32_t>(std::stoul(e.target.substr(4)));
       f.detection_rule = "controller drops UGV " + e.target.substr(4) + " from the active set";
-      det = first_task(run, e.t, next, [&](const TaskSample& x) { return !has_ugv(x, id); });
+      det =
+          earliest(first_task(run, e.t, next, [&](const TaskSample& x) { return !has_ugv(x, id); }),
+                   lockstep);
       if (det >= 0.0) {
         rec = first_task(run, det, next, [&](const TaskSample& x) {
           return has_ugv(x, id) && (x.flags & kSafe) == 0 && x.e_p_norm <= ok_ep;
@@ -97,9 +124,10 @@ CampaignOutcome judge_campaign(const RunSeries& run, const std::vector<RecordedE
       }
     } else if (e.target == "localizer") {
       f.detection_rule = "controller commands a safe hold (stale estimate)";
-      det = first_task(run, e.t, next, [](const TaskSample& x) {
-        return (x.flags & (kSafe | kStaleEstimate)) != 0;
-      });
+      det = earliest(
+          first_task(run, e.t, next,
+                     [](const TaskSample& x) { return (x.flags & (kSafe | kStaleEstimate)) != 0; }),
+          lockstep);
       if (det >= 0.0) {
         rec = first_task(run, det, next, [&](const TaskSample& x) {
           return (x.flags & (kSafe | kStaleEstimate)) == 0 && x.active > 0 && x.e_p_norm <= ok_ep;
@@ -121,7 +149,7 @@ CampaignOutcome judge_campaign(const RunSeries& run, const std::vector<RecordedE
           if (x.kind == "restart" && restarted < 0.0) restarted = x.t;
         }
       }
-      det = stale >= 0.0 && (exited < 0.0 || stale < exited) ? stale : exited;
+      det = earliest(stale >= 0.0 && (exited < 0.0 || stale < exited) ? stale : exited, lockstep);
       if (det >= 0.0) {
         double back = stale >= 0.0 ? first_status(statuses, stale, next,
                                                   [](const RecordedStatus& s) {
@@ -152,11 +180,17 @@ CampaignOutcome judge_campaign(const RunSeries& run, const std::vector<RecordedE
       });
       if (safe >= 0.0 && (det < 0.0 || safe < det)) det = safe;
       if (last >= 0.0 && last < next - 0.5 && det < 0.0) det = last + 0.2;  // never resumed
+      det = earliest(det, lockstep);
       if (det >= 0.0) {
         rec = first_task(run, det, next, [&](const TaskSample& x) {
           return (x.flags & kSafe) == 0 && x.e_p_norm <= ok_ep;
         });
       }
+    }
+    if (lockstep >= 0.0 || std::any_of(events.begin(), events.end(), [](const RecordedEvent& x) {
+          return x.kind == "lockstep";
+        })) {
+      f.detection_rule += kLockstepRule;
     }
     f.detected = det >= 0.0;
     f.detection_s = f.detected ? det - e.t : -1.0;

@@ -25,6 +25,7 @@
 #include "coop/runtime/logging.hpp"
 #include "coop/runtime/options.hpp"
 #include "coop/runtime/stop.hpp"
+#include "ping.hpp"
 
 namespace coop::coopctl {
 namespace {
@@ -69,6 +70,16 @@ std::vector<std::string> table_order() {
     out.emplace_back(t.name);
   }
   return out;
+}
+
+/// Every topic with a deadline (the table's, under the team's QoS settings) is judged by it.
+void set_deadlines(latency::Collector& collector, const runtime::QosSettings& qos) {
+  for (const auto& t : dds::all_topics()) {
+    const double deadline_s = runtime::effective_deadline_s(t.deadline_s, qos);
+    if (deadline_s > 0.0) {
+      collector.set_deadline_us(std::string(t.name), deadline_s * 1e6);
+    }
+  }
 }
 
 // ----------------------------------------------------------------------------------- recording
@@ -170,7 +181,7 @@ std::vector<std::unique_ptr<LiveTap>> live_taps(dds::Participant& participant, L
 
 }  // namespace
 
-latency::Report latency_from_mcap(const std::string& path) {
+latency::Report latency_from_mcap(const std::string& path, const runtime::QosSettings& qos) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) {
     throw std::runtime_error("'" + path + "': " + std::strerror(errno));
@@ -181,6 +192,7 @@ latency::Report latency_from_mcap(const std::string& path) {
   mcap::Reader reader = mcap::Reader::open(path);
   auto decoders = table_decoders();
   latency::Collector collector(table_order());
+  set_deadlines(collector, runtime::resolve_qos_settings(qos));
   std::map<std::uint16_t, Decoder*> by_channel;
   std::map<std::string, std::uint64_t> unknown;    // topic -> messages skipped
   std::map<std::string, std::uint64_t> undecoded;  // topic -> messages that did not decode
@@ -260,7 +272,11 @@ latency::Report latency_live(const LiveLatencyOptions& o) {
   if (o.time_mode == "lockstep") {
     participant.set_endpoint_profile_suffix("_lockstep");
   }
+  if (!o.qos.empty()) {
+    participant.set_qos_settings(runtime::parse_qos_settings(o.qos));
+  }
   LiveSink sink;
+  set_deadlines(sink.collector, participant.qos_settings());
   {
     const auto taps = live_taps(participant, sink);
     spdlog::info("listening to {} topics on domain {} for {:.1f} s ({} QoS); Ctrl-C stops early",
@@ -311,9 +327,25 @@ int latency_command(int argc, char** argv) {
   parser.add("json", "also write the figures to this JSON file", &json_path);
   parser.add_flag("live", "measure a running team instead of a recording", &is_live);
   parser.add("domain", "--live: DDS domain of the team", &live.domain);
-  parser.add("duration", "--live: how long to listen, s", &live.duration_s);
+  double duration_s = -1.0;  // per mode: --live 10 s, --pong until Ctrl-C
+  parser.add("duration", "--live: how long to listen, s (default 10); --pong: how long to echo",
+             &duration_s);
   parser.add("time-mode", "--live: realtime | lockstep (the team's QoS variant)", &live.time_mode);
-  parser.add("profile", "--live: participant profile", &live.profile);
+  parser.add("profile", "--live, --ping, --pong: participant profile", &live.profile);
+  parser.add("qos",
+             "--live, --ping, --pong: endpoint QoS settings, as the agents' --qos (default "
+             "$COOP_QOS)",
+             &live.qos);
+  PingOptions ping;
+  bool is_ping = false;
+  bool is_pong = false;
+  parser.add_flag("ping", "round trip: send pings to a `coopctl latency --pong`, print RTT",
+                  &is_ping);
+  parser.add_flag("pong", "round trip: echo every ping until Ctrl-C (or --duration)", &is_pong);
+  parser.add("rate", "--ping: pings per second", &ping.rate_hz);
+  parser.add("count", "--ping: pings measured", &ping.count);
+  parser.add("payload", "--ping: serialized ping size, bytes", &ping.payload_bytes);
+  parser.add("wait", "--ping: longest wait for a pong, s", &ping.wait_s);
   try {
     if (!parser.parse(argc, argv)) {
       std::fputs(parser.usage().c_str(), stdout);
@@ -323,6 +355,28 @@ int latency_command(int argc, char** argv) {
     std::fprintf(stderr, "coopctl latency: error: %s\n", e.what());
     return 2;
   }
+  try {
+    runtime::parse_qos_settings(live.qos);
+  } catch (const runtime::QosSettingsError& e) {
+    std::fprintf(stderr, "coopctl latency: error: --qos: %s\n", e.what());
+    return 2;
+  }
+  if (is_ping || is_pong) {
+    if (is_ping == is_pong || is_live || !parser.positional().empty()) {
+      std::fprintf(stderr,
+                   "usage: coopctl latency --ping [--rate HZ] [--count K] [--payload B] [--qos Q] "
+                   "[--domain D] [--json FILE]\n       coopctl latency --pong [--qos Q] [--domain "
+                   "D] [--duration S]\n");
+      return 2;
+    }
+    ping.domain = live.domain;
+    ping.profile = live.profile;
+    ping.qos = live.qos;
+    ping.json_path = json_path;
+    ping.duration_s = duration_s > 0.0 ? duration_s : 0.0;
+    return is_ping ? ping_command(ping) : pong_command(ping);
+  }
+  if (duration_s >= 0.0) live.duration_s = duration_s;
   if (is_live != parser.positional().empty()) {
     std::fprintf(stderr,
                  "usage: coopctl latency RUN_DIR|FILE.mcap [--json FILE]\n"

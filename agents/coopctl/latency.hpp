@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "coop/runtime/qos_settings.hpp"
 #include "latency_stats.hpp"
 
 namespace coop::coopctl {
@@ -14,13 +15,16 @@ namespace coop::coopctl {
 /// a sample is its MCAP log_time (the recorder's wall clock at reception). Throws
 /// std::runtime_error naming the file when it cannot be read or is not MCAP; a truncated file
 /// (killed recorder) is read to its last complete record and noted in the report.
-latency::Report latency_from_mcap(const std::string& path);
+/// Deadline misses are counted on the topics with a deadline, as the endpoints would under
+/// `qos` (the recorded team's settings; the table's deadlines when empty).
+latency::Report latency_from_mcap(const std::string& path, const runtime::QosSettings& qos = {});
 
 struct LiveLatencyOptions {
   int domain = 0;
   std::string profile;                 ///< participant profile ("" = default)
   std::string time_mode = "realtime";  ///< lockstep: the readers use the _lockstep QoS variants
   double duration_s = 10.0;
+  std::string qos;  ///< the team's --qos settings ("" = $COOP_QOS, else the XML profiles)
 };
 
 /// Subscribes to every topic of the table on the domain for the duration (or until SIGINT /
@@ -29,6 +33,7 @@ struct LiveLatencyOptions {
 latency::Report latency_live(const LiveLatencyOptions& options);
 
 /// `coopctl latency ...`; argv[0] is "latency". Returns the exit code (0, 1 failure, 2 usage).
+/// `--ping` / `--pong` run the round-trip mode of ping.hpp.
 int latency_command(int argc, char** argv);
 
 }  // namespace coop::coopctl

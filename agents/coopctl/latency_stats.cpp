@@ -131,6 +131,9 @@ void Collector::add(const std::string& topic, const SampleStamp& s) {
     } else {
       t.e2e_derived_us.push_back(e2e);
       t.age_derived_us.push_back(static_cast<double>(s.sent_ns - s.origin_ns) / 1e3);
+      if (t.origins_seen.emplace(s.origin_sender, s.origin_seq, s.key).second) {
+        t.e2e_first_us.push_back(e2e);
+      }
       ++t.origin_senders[s.origin_sender];
       if (s.origin_sender == s.sender && s.origin_seq < s.seq) {
         ++t.stale_origin;
@@ -144,6 +147,14 @@ void Collector::add(const std::string& topic, const SampleStamp& s) {
     last_ns_ = s.received_ns;
   }
   ++samples_;
+}
+
+void Collector::set_deadline_us(const std::string& topic, double deadline_us) {
+  if (deadline_us > 0.0) {
+    deadlines_us_[topic] = deadline_us;
+  } else {
+    deadlines_us_.erase(topic);
+  }
 }
 
 Report Collector::report() const {
@@ -167,6 +178,8 @@ Report Collector::report() const {
     TopicFigures f;
     f.topic = name;
     std::vector<double> intervals;
+    const auto deadline = deadlines_us_.find(name);
+    f.deadline_us = deadline != deadlines_us_.end() ? deadline->second : 0.0;
     double rate_sum = 0.0;
     int rated = 0;
     for (const auto& [id, times] : t.receive_ns) {
@@ -181,6 +194,12 @@ Report Collector::report() const {
         ++rated;
       }
       const std::vector<double> gaps = inter_arrival_us(times);
+      if (f.deadline_us > 0.0) {
+        for (double g : gaps) {
+          f.deadline_misses +=
+              static_cast<std::uint64_t>(std::max(0.0, std::ceil(g / f.deadline_us) - 1.0));
+        }
+      }
       intervals.insert(intervals.end(), gaps.begin(), gaps.end());
       f.samples += sf.samples;
       f.streams.push_back(std::move(sf));
@@ -208,6 +227,7 @@ Report Collector::report() const {
     if (f.derived > 0) {
       f.e2e_us = summarize(t.e2e_derived_us);
       f.age_at_publication_us = summarize(t.age_derived_us);
+      f.e2e_first_us = summarize(t.e2e_first_us);
       const auto top =
           std::max_element(t.origin_senders.begin(), t.origin_senders.end(),
                            [](const auto& a, const auto& b) { return a.second < b.second; });
@@ -343,16 +363,12 @@ std::string json_number(double v) {
   return buf;
 }
 
-namespace {
-
 std::string json_distribution(const Distribution& d) {
   return "{\"count\": " + std::to_string(d.count) + ", \"min\": " + json_number(d.min) +
          ", \"p50\": " + json_number(d.p50) + ", \"p90\": " + json_number(d.p90) +
          ", \"p99\": " + json_number(d.p99) + ", \"max\": " + json_number(d.max) +
          ", \"mean\": " + json_number(d.mean) + ", \"std\": " + json_number(d.std) + "}";
 }
-
-}  // namespace
 
 std::string to_json(const Report& report) {
   std::ostringstream out;
@@ -372,6 +388,8 @@ std::string to_json(const Report& report) {
                            : 0.0)
         << ", \"restarts\": " << t.restarts << ", \"late\": " << t.late
         << ", \"duplicates\": " << t.duplicates << ", \"rate_hz\": " << json_number(t.rate_hz)
+        << ", \"deadline_us\": " << json_number(t.deadline_us)
+        << ", \"deadline_misses\": " << t.deadline_misses
         << ",\n     \"hop_us\": " << json_distribution(t.hop_us)
         << ",\n     \"inter_arrival_us\": " << json_distribution(t.inter_arrival_us)
         << ",\n     \"jitter_us\": " << json_number(t.jitter_us)
@@ -412,7 +430,7 @@ std::string to_json(const Report& report) {
         << ", \"origin_sender\": " << json_string(t->origin_sender)
         << ",\n     \"e2e_us\": " << json_distribution(t->e2e_us)
         << ",\n     \"age_at_publication_us\": " << json_distribution(t->age_at_publication_us)
-        << "}";
+        << ",\n     \"e2e_first_us\": " << json_distribution(t->e2e_first_us) << "}";
     first = false;
   }
   out << "\n  ],\n  \"notes\": [";

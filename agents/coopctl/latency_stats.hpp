@@ -9,8 +9,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <map>
+#include <set>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -132,6 +134,10 @@ struct TopicFigures {
   Distribution e2e_us;
   /// Age at publication: header.wall_time_ns - origin.wall_time_ns, same samples as e2e_us.
   Distribution age_at_publication_us;
+  /// End to end of the first sample of this topic derived from each origin (per key): the
+  /// delay until a camera frame first produced a sample here, leaving out the re-sends of a
+  /// periodic writer that keeps acting on the same origin (coopctl scale's chain figure).
+  Distribution e2e_first_us;
   /// Samples whose origin is another sample (another sender or sequence number).
   std::uint64_t derived = 0;
   /// Derived samples whose origin names their own writer with an older sequence number: the
@@ -140,6 +146,12 @@ struct TopicFigures {
   /// The most frequent origin sender among the derived samples ("" if none).
   std::string origin_sender;
   double rate_hz = 0.0;  ///< mean of the streams' rates
+  /// The deadline the figures were judged by (Collector::set_deadline_us; 0 = none) and the
+  /// periods of it that passed without a sample, counted per stream as a DDS reader counts
+  /// requested-deadline misses: an inter-arrival gap g counts ceil(g / d) - 1 (the deadline
+  /// periods that expired before the next sample came).
+  double deadline_us = 0.0;
+  std::uint64_t deadline_misses = 0;
   std::vector<StreamFigures> streams;
   std::vector<WriterFigures> writers;
 };
@@ -167,6 +179,8 @@ class Collector {
   explicit Collector(std::vector<std::string> topic_order = {});
 
   void add(const std::string& topic, const SampleStamp& sample);
+  /// Judges the topic's streams against a deadline (microseconds, > 0) in report().
+  void set_deadline_us(const std::string& topic, double deadline_us);
   std::uint64_t samples() const { return samples_; }
   Report report() const;
 
@@ -178,11 +192,14 @@ class Collector {
     std::vector<double> e2e_self_us;  ///< samples that are their own origin
     std::vector<double> e2e_derived_us;
     std::vector<double> age_derived_us;
+    std::vector<double> e2e_first_us;
+    std::set<std::tuple<std::string, std::uint64_t, std::string>> origins_seen;
     std::map<std::string, std::uint64_t> origin_senders;
     std::uint64_t stale_origin = 0;
   };
   std::vector<std::string> order_;
   std::map<std::string, Topic> topics_;
+  std::map<std::string, double> deadlines_us_;
   std::uint64_t samples_ = 0;
   std::int64_t first_ns_ = 0;
   std::int64_t last_ns_ = 0;
@@ -197,5 +214,7 @@ std::string to_json(const Report& report);
 /// Minimal JSON text helpers shared with the bench.
 std::string json_string(std::string_view s);
 std::string json_number(double v);
+/// {"count", "min", "p50", "p90", "p99", "max", "mean", "std"} of a distribution.
+std::string json_distribution(const Distribution& d);
 
 }  // namespace coop::coopctl::latency

@@ -36,11 +36,16 @@
 #include "coop/runtime/stop.hpp"
 #include "coop/scenario/scenario.hpp"
 #include "faults.hpp"
+#include "host_daemon.hpp"
+#include "host_launch.hpp"
+#include "host_placement.hpp"
 #include "kill_cmd.hpp"
 #include "latency.hpp"
 #include "mission_cmd.hpp"
 #include "report.hpp"
+#include "scale.hpp"
 #include "supervisor.hpp"
+#include "sweep_cmd.hpp"
 #include "team_plan.hpp"
 #include "topic_tools.hpp"
 
@@ -62,6 +67,12 @@ int usage(int code) {
       "  report RUN_DIR|FILE.mcap    summary.json + PNG plots (into RUN_DIR/report)\n"
       "  latency RUN_DIR|FILE.mcap | --live [--domain D] [--duration S] [--json FILE]\n"
       "                              per-topic hop/end-to-end latency, jitter, losses\n"
+      "  latency --ping [--rate HZ] [--count K] [--payload B] [--qos Q] | --pong\n"
+      "                              round trip of a link (RTT, RTT/2, losses), no common clock\n"
+      "  sweep SCENARIO --grid 'KEY=V1,V2;...' [--duration S] [--out DIR]  a launch per cell of\n"
+      "                              QoS x team size x rates: sweep.csv, table, plots\n"
+      "  scale [--ugvs 4,10,30,50] [--duration S] [--json F]  discovery time, memory, CPU,\n"
+      "                              rates and losses of real-time teams of N UGVs\n"
       "  bench [--json FILE] [--rate HZ] [--samples N]  one-hop baseline: ddsperf, bare Fast\n"
       "                              DDS, coop (in a loopback-only network namespace)\n"
       "  export RUN_DIR|FILE.mcap --csv DIR [--topics a,b]  one CSV per topic\n"
@@ -69,8 +80,11 @@ int usage(int code) {
       "  faults SCENARIO --events K --seed S [--json FILE]  run a fault campaign, judge it\n"
       "  kill ROLE[:ID]|NAME [--signal KILL|TERM|STOP|CONT] [--restart-after S] [--domain D]\n"
       "                              inject a fault into the team a launch is running\n"
+      "  host --name H [--domain D] [--interface ADDR] [--discovery-servers A:P;B:P]\n"
+      "                              host daemon: runs what launches place on host H\n"
       "launch/plan options: --time-mode realtime|lockstep, --duration S, --out DIR,\n"
-      "  --domain N, --profile NAME, --log-level L, --bin-dir DIR, --restart-delay S\n",
+      "  --domain N, --profile NAME, --log-level L, --bin-dir DIR, --restart-delay S,\n"
+      "  several hosts: --host NAME, --discovery-servers A:P;B:P, --hosts-timeout S\n",
       code == 0 ? stdout : stderr);
   return code;
 }
@@ -278,7 +292,8 @@ struct LiveStatus {
 int report(const std::string& target);
 
 int launch(const std::string& scenario_path, LaunchOptions o, const std::string& out_arg,
-           bool dry_run, double restart_delay_s) {
+           bool dry_run, double restart_delay_s,
+           const coop::coopctl::HostLaunchOptions& host_options = {}) {
   coop::runtime::setup_logging("coopctl", spdlog::level::info);
   coop::scenario::Scenario s;
   try {
@@ -288,9 +303,18 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
     return 1;
   }
   o.scenario_path = fs::absolute(scenario_path).string();
+  // Several hosts: every process is a discovery client (README "Several hosts").
+  if (s.hosts_size() > 0 && o.profile.empty()) o.profile = coop::dds::kHostsProfile;
   std::vector<ProcessSpec> plan;
+  coop::coopctl::TeamPlacement placement;
+  const auto place = [&] {
+    placement =
+        coop::coopctl::place_team(s, plan, host_options.local_host, host_options.discovery_servers,
+                                  coop::coopctl::local_ipv4_addresses());
+  };
   try {
     plan = coop::coopctl::plan_team(s, o);
+    place();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "coopctl: %s: %s\n", scenario_path.c_str(), e.what());
     return 1;
@@ -309,6 +333,7 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
               s.ideal_kinematics() ? "ideal" : "full", o.domain);
   if (dry_run) {
     print_plan(plan);
+    if (placement.distributed()) std::printf("%s", describe_placement(placement).c_str());
   }
   if (!faults.empty()) {
     std::printf("fault schedule (%zu):\n", faults.size());
@@ -336,6 +361,20 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
   o.recording_path = fs::absolute(run_dir / "recording.mcap").string();
   plan = coop::coopctl::plan_team(s, o);
   print_plan(plan);
+  std::unique_ptr<coop::coopctl::HostLaunch> hosts;
+  if (placement.distributed()) {
+    try {
+      place();
+      std::printf("%s", describe_placement(placement).c_str());
+      std::fflush(stdout);
+      hosts = std::make_unique<coop::coopctl::HostLaunch>(
+          placement, o.bin_dir, o.scenario_path, run_dir.filename().string(), restart_delay_s, 5);
+      hosts->prepare((run_dir / "logs").string());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "coopctl: %s\n", e.what());
+      return 1;
+    }
+  }
   {
     std::ofstream layout(run_dir / "layout.txt");
     for (const auto& p : plan) {
@@ -350,14 +389,30 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
   LiveStatus live;
   std::unique_ptr<coop::dds::Participant> participant;
   try {
-    participant = std::make_unique<coop::dds::Participant>(coop::dds::ParticipantOptions{
-        o.domain, o.profile.empty() ? s.qos_profile() : o.profile, "", "coopctl"});
+    participant = std::make_unique<coop::dds::Participant>(
+        coop::dds::ParticipantOptions{o.domain, coop::coopctl::team_profile(s, o), "", "coopctl"});
   } catch (const std::exception& e) {
     std::fprintf(stderr, "coopctl: start-up failed: %s\n", e.what());
     return 1;
   }
   // coopctl only watches: in lockstep its readers use the reliable variants too.
   if (mode == "lockstep") participant->set_endpoint_profile_suffix("_lockstep");
+  if (hosts) {
+    try {
+      hosts->connect(*participant);
+    } catch (const std::exception& e) {
+      hosts->disconnect();
+      std::fprintf(stderr, "coopctl: start-up failed: %s\n", e.what());
+      return 1;
+    }
+  }
+  struct HostLink {  // the hosts' writers and readers go before the participant
+    coop::coopctl::HostLaunch* hosts;
+    ~HostLink() {
+      if (hosts) hosts->disconnect();
+    }
+  } host_link{hosts.get()};
+  participant->set_qos_settings(coop::scenario::qos_settings(s));  // the team's --qos
   coop::dds::Reader<coop::SimClock> clock(
       *participant, coop::dds::topics::kSimClock,
       [&](const coop::SimClock& c, const eprosima::fastdds::dds::SampleInfo&) {
@@ -431,13 +486,35 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
   int rc = 0;
   try {
     for (const auto& p : plan) {
-      sup.start(p);
+      if (hosts && p.role == "sim") {
+        // The simulator starts last, once every other process runs, on whichever host.
+        std::string why;
+        if (!hosts->wait_ready(
+                std::chrono::milliseconds(static_cast<long>(host_options.hosts_timeout_s * 1000.0)),
+                stop, &why)) {
+          throw std::runtime_error(why);
+        }
+      }
+      if (hosts && hosts->remote(p.name)) {
+        hosts->start(p);
+      } else {
+        sup.start(p);
+      }
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "coopctl: %s\n", e.what());
+    if (hosts) hosts->request_stop(std::chrono::milliseconds(2000));
     sup.stop_all(std::chrono::milliseconds(2000));
+    if (hosts) hosts->wait_stopped(std::chrono::milliseconds(5000));
     return 1;
   }
+  // Processes on other hosts (and the discovery servers) are the HostLaunch's.
+  const auto on_hosts = [&](const std::string& name) { return hosts && hosts->manages(name); };
+  const auto inject = [&](const std::string& name, int sig,
+                          std::optional<std::chrono::milliseconds> after, const std::string& why) {
+    return on_hosts(name) ? hosts->inject(name, sig, after, why)
+                          : sup.inject(name, sig, after, why);
+  };
   spdlog::info("team started; logs in {}", (run_dir / "logs").string());
   const auto started = std::chrono::steady_clock::now();
   auto last_line = started;
@@ -445,8 +522,14 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
   std::string reason;
   while (!stop.requested()) {
     stop.wait_until(std::chrono::steady_clock::now() + std::chrono::milliseconds(100));
-    for (const auto& e : sup.poll()) {
-      const std::string why = sup.last_log_line(e.name);
+    auto exits = sup.poll();
+    if (hosts) {
+      const auto remote = hosts->poll();
+      exits.insert(exits.end(), remote.begin(), remote.end());
+    }
+    for (const auto& e : exits) {
+      const std::string why =
+          on_hosts(e.name) ? hosts->last_log_line(e.name) : sup.last_log_line(e.name);
       if (e.name == "sim" && e.code == 0) {
         spdlog::info("simulator finished the scenario: stopping the team");
         stop.request();
@@ -456,7 +539,7 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
         stop.request();
       } else if (e.restarted) {
         spdlog::warn("{} exited with {} ({}); restarted (restart {})", e.name, e.code, why,
-                     sup.restarts(e.name));
+                     on_hosts(e.name) ? hosts->restarts(e.name) : sup.restarts(e.name));
       } else {
         spdlog::warn("{} exited with {}: {}", e.name, e.code, why);
         if (e.name == "sim") {
@@ -474,8 +557,8 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
     }
     while (next_fault < faults.size() && faults[next_fault].at_s <= sim_now) {
       const auto& f = faults[next_fault++];
-      if (!sup.inject(f.target, coop::coopctl::signal_number(f.signal),
-                      restart_after(f.restart_after_s), f.origin)) {
+      if (!inject(f.target, coop::coopctl::signal_number(f.signal),
+                  restart_after(f.restart_after_s), f.origin)) {
         publish_event("note", f.target, f.origin + " fault skipped: the process is not running");
       }
     }
@@ -489,11 +572,11 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
       try {
         const std::string target = coop::coopctl::resolve_target(plan, r.target().to_string());
         const int sig = coop::coopctl::signal_number(r.signal().to_string());
-        if (!sup.inject(target, sig,
-                        restart_after(r.restart_after_s() >= 0.0
-                                          ? std::optional<double>(r.restart_after_s())
-                                          : std::nullopt),
-                        id + " from " + r.header().sender().to_string())) {
+        if (!inject(target, sig,
+                    restart_after(r.restart_after_s() >= 0.0
+                                      ? std::optional<double>(r.restart_after_s())
+                                      : std::nullopt),
+                    id + " from " + r.header().sender().to_string())) {
           publish_event("note", target, id + " refused: the process is not running");
         }
       } catch (const std::invalid_argument& e) {
@@ -514,12 +597,14 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
           "[coopctl] t %7.2f s  rtf %5.2f  |e_p| %9.2e  |e_s| %9.2e  active %zu/%d  "
           "processes %zu/%zu  %s%s\n",
           live.sim_time_s, live.rtf, live.e_p, live.e_s, live.active, s.ugvs_size(),
-          sup.running_count(), plan.size(), live.controller.c_str(),
-          (live.flags & 1U) != 0 ? " SAFE" : "");
+          sup.running_count() + (hosts ? hosts->running_count() : 0), plan.size(),
+          live.controller.c_str(), (live.flags & 1U) != 0 ? " SAFE" : "");
       std::fflush(stdout);
     }
   }
+  if (hosts) hosts->request_stop(std::chrono::milliseconds(3000));
   const auto codes = sup.stop_all(std::chrono::milliseconds(3000));
+  if (hosts) hosts->wait_stopped(std::chrono::milliseconds(6000));
   for (const auto& [name, code] : codes) {
     if (code != 0 && code != 128 + SIGTERM) {
       spdlog::warn("{} stopped with exit code {}", name, code);
@@ -717,6 +802,9 @@ int main(int argc, char** argv) {
   if (cmd == "kill") {
     return coop::coopctl::kill_command(argc - 1, argv + 1);
   }
+  if (cmd == "host") {
+    return coop::coopctl::host_command(argc - 1, argv + 1);
+  }
   if (cmd == "faults") {
     return faults_campaign(argc - 1, argv + 1);
   }
@@ -725,6 +813,12 @@ int main(int argc, char** argv) {
   }
   if (cmd == "bench") {
     return coop::coopctl::bench_command(argc - 1, argv + 1);
+  }
+  if (cmd == "scale") {
+    return coop::coopctl::scale_command(argc - 1, argv + 1);
+  }
+  if (cmd == "sweep") {
+    return coop::coopctl::sweep_command(argc - 1, argv + 1);
   }
   if (cmd == "report") {
     if (argc != 3) {
@@ -746,6 +840,15 @@ int main(int argc, char** argv) {
     parser.add("bin-dir", "build tree with the executables", &o.bin_dir);
     double restart_delay_s = 1.0;
     parser.add("restart-delay", "wait before restarting a role that died, s", &restart_delay_s);
+    coop::coopctl::HostLaunchOptions hosts;
+    parser.add("host", "several hosts: this machine's name in the scenario (default: by address)",
+               &hosts.local_host);
+    parser.add("discovery-servers",
+               "several hosts: running discovery servers A:P;B:P (default: "
+               "start the scenario's)",
+               &hosts.discovery_servers);
+    parser.add("hosts-timeout", "several hosts: wait this long for the host daemons, s",
+               &hosts.hosts_timeout_s);
     try {
       if (!parser.parse(argc - 1, argv + 1)) {
         std::fputs(parser.usage().c_str(), stdout);
@@ -759,7 +862,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "coopctl %s: exactly one SCENARIO file expected\n", cmd.c_str());
       return 2;
     }
-    return launch(parser.positional()[0], o, out, cmd == "plan", restart_delay_s);
+    return launch(parser.positional()[0], o, out, cmd == "plan", restart_delay_s, hosts);
   }
   std::fprintf(stderr, "coopctl: unknown command '%s'\n", cmd.c_str());
   return usage(2);

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -25,6 +26,22 @@ std::string effective_time_mode(const scenario::Scenario& s, const LaunchOptions
   return s.time_mode() == scenario::LOCKSTEP ? "lockstep" : "realtime";
 }
 
+std::string team_profile(const scenario::Scenario& s, const LaunchOptions& o) {
+  const std::string from_scenario = scenario::participant_profile(s);
+  const std::string transport = runtime::transport_profile(
+      runtime::resolve_qos_settings(scenario::qos_settings(s)).transport);
+  if (!o.profile.empty() && !transport.empty() && o.profile != transport) {
+    throw std::invalid_argument("--profile " + o.profile +
+                                " contradicts the scenario's qos transport (profile " + transport +
+                                ")");
+  }
+  return !o.profile.empty() ? o.profile : from_scenario;
+}
+
+std::string team_qos(const scenario::Scenario& s) {
+  return runtime::format_qos_settings(scenario::qos_settings(s));
+}
+
 std::vector<ProcessSpec> plan_team(const scenario::Scenario& s, const LaunchOptions& o) {
   if (s.ugvs_size() == 0) {
     throw std::invalid_argument("scenario '" + s.name() + "' has no UGVs");
@@ -35,7 +52,14 @@ std::vector<ProcessSpec> plan_team(const scenario::Scenario& s, const LaunchOpti
   }
   const bool lockstep = mode == "lockstep";
   const bool ideal = s.ideal_kinematics();
-  const std::string profile = !o.profile.empty() ? o.profile : s.qos_profile();
+  const std::string profile = team_profile(s, o);
+  const std::string qos = team_qos(s);
+  if (lockstep && runtime::resolve_qos_settings(scenario::qos_settings(s)).reliable ==
+                      std::optional<bool>(false)) {
+    throw std::invalid_argument(
+        "qos reliability BEST_EFFORT cannot run in lockstep (a lost sample would hold its tick); "
+        "use realtime, or reliable streams");
+  }
   const std::string bin = o.bin_dir + "/";
 
   std::string ids;
@@ -49,6 +73,9 @@ std::vector<ProcessSpec> plan_team(const scenario::Scenario& s, const LaunchOpti
         mode,     "--log-level", o.log_level, "--exit-with-parent"};
     if (!profile.empty()) {
       a.insert(a.end(), {"--profile", profile});
+    }
+    if (!qos.empty()) {
+      a.insert(a.end(), {"--qos", qos});
     }
     return a;
   };
@@ -122,7 +149,7 @@ std::vector<ProcessSpec> plan_team(const scenario::Scenario& s, const LaunchOpti
     lockstep_agents.push_back(c.name());
   }
   add({"weighting", "weighting", {bin + "agents/weighting/coop_weighting"}, true},
-      {"--k-oa", fmt(s.mission().k_oa_s_m())});
+      {"--k-oa", fmt(s.mission().k_oa_s_m()), "--ugv-ids", ids});
   lockstep_agents.push_back("weighting");
   {
     std::vector<std::string> extra;

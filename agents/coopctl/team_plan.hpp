@@ -31,8 +31,17 @@ struct ProcessSpec {
 /// Time mode after applying the override ("realtime" or "lockstep").
 std::string effective_time_mode(const scenario::Scenario& s, const LaunchOptions& o);
 
-/// Builds the process list. Throws std::invalid_argument for an unusable scenario (no UGVs,
-/// unknown controller kind, duplicate controller names).
+/// The participant profile of every process (and coopctl's): --profile, else the scenario's
+/// qos.transport or qos_profile ("" = the default). Throws std::invalid_argument when --profile
+/// contradicts qos.transport.
+std::string team_profile(const scenario::Scenario& s, const LaunchOptions& o);
+
+/// The scenario's qos { } as the agents' --qos text ("" = the XML profiles unchanged).
+std::string team_qos(const scenario::Scenario& s);
+
+/// Builds the process list (every process gets --qos team_qos(s) when it is not empty). Throws
+/// std::invalid_argument for an unusable scenario (no UGVs, unknown controller kind, duplicate
+/// controller names, best-effort streams in lockstep).
 std::vector<ProcessSpec> plan_team(const scenario::Scenario& s, const LaunchOptions& o);
 
 }  // namespace coop::coopctl

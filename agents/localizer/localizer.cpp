@@ -56,6 +56,9 @@ constexpr double kMaxHeightM = 1e4;
 constexpr double kMaxUavSpeedM_S = 200.0;
 constexpr double kQuaternionNormTolerance = 1e-3;
 constexpr double kMaxPixelDimension = 1e5;
+// Odometry stamped this far past the newest UAV sensor sample is refused: accepted, it would
+// make every honest sample of that robot out of order.
+constexpr double kMaxOdometryLeadS = 1.0;
 
 double sq(double x) { return x * x; }
 
@@ -452,6 +455,15 @@ struct Localizer::Impl {
     return t - s.time_s <= config.velocity_timeout_s;
   }
 
+  /// The newest stamp of the UAV's attitude, altitude and velocity samples (+inf before any).
+  double newest_uav_sample_s() const {
+    double t = -std::numeric_limits<double>::infinity();
+    if (!att.empty()) t = std::max(t, att.back().time_s);
+    if (!alt.empty()) t = std::max(t, alt.back().time_s);
+    if (!vel.empty()) t = std::max(t, vel.back().time_s);
+    return std::isfinite(t) ? t : std::numeric_limits<double>::infinity();
+  }
+
   // --- inputs ---------------------------------------------------------------------------------
   InputResult count(RejectCounts& c, InputResult r) {
     switch (r) {
@@ -487,7 +499,8 @@ struct Localizer::Impl {
     }
     if (s.time_s < 0.0 || std::abs(s.x_m) > kMaxAbsPositionM ||
         std::abs(s.y_m) > kMaxAbsPositionM || std::abs(s.heading_rad) > kMaxAbsHeadingRad ||
-        std::abs(s.linear_m_s) > kMaxUgvSpeedM_S || std::abs(s.angular_rad_s) > kMaxRateRad_S) {
+        std::abs(s.linear_m_s) > kMaxUgvSpeedM_S || std::abs(s.angular_rad_s) > kMaxRateRad_S ||
+        s.time_s > newest_uav_sample_s() + kMaxOdometryLeadS) {
       return count(counters.odometry, InputResult::kOutOfRange);
     }
     Track& tr = tracks[static_cast<std::size_t>(it - config.ugv_ids.begin())];

@@ -163,6 +163,7 @@ void validate(const AutopilotConfig& c) {
   check_positive("bounds.max_command_speed_m_s", b.max_command_speed_m_s);
   check_positive("bounds.max_command_yaw_rate_rad_s", b.max_command_yaw_rate_rad_s);
   check_positive("bounds.max_command_valid_for_s", b.max_command_valid_for_s);
+  check_positive("bounds.max_command_lead_s", b.max_command_lead_s);
   check_positive("bounds.max_speed_m_s", b.max_speed_m_s);
   check_positive("bounds.max_angular_rate_rad_s", b.max_angular_rate_rad_s);
   check_range("bounds.max_quaternion_norm_error", b.max_quaternion_norm_error, 1e-6, 0.5);
@@ -215,7 +216,8 @@ InputResult CommandGate::set(const VelocityCommand& c) {
   }
   if (c.velocity_m_s.norm() > bounds_.max_command_speed_m_s ||
       std::abs(c.yaw_rate_rad_s) > bounds_.max_command_yaw_rate_rad_s || c.valid_for_s < 0.0 ||
-      c.valid_for_s > bounds_.max_command_valid_for_s) {
+      c.valid_for_s > bounds_.max_command_valid_for_s ||
+      (has_now_ && c.stamp_s > now_s_ + bounds_.max_command_lead_s)) {
     return InputResult::kOutOfRange;
   }
   if (has_command_ && c.stamp_s < command_.stamp_s) {
@@ -235,6 +237,8 @@ bool CommandGate::fresh(double now_s) const {
 }
 
 bool CommandGate::update(double now_s) {
+  has_now_ = true;
+  now_s_ = now_s;
   const bool is_fresh = fresh(now_s);
   if (was_fresh_ && !is_fresh) {
     ++stale_events_;

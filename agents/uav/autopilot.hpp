@@ -91,6 +91,9 @@ struct InputBounds {
   double max_command_speed_m_s = 20.0;
   double max_command_yaw_rate_rad_s = 10.0;
   double max_command_valid_for_s = 10.0;
+  /// A command stamped more than this after the latest step's time is refused: it would stay
+  /// fresh that long and, being the newest, shut out every honest command stamped before it.
+  double max_command_lead_s = 1.0;
   double max_speed_m_s = 50.0;             ///< velocity sensor
   double max_angular_rate_rad_s = 35;      ///< gyro (2000 deg/s)
   double max_quaternion_norm_error = 0.1;  ///< | |q| - 1 |
@@ -155,7 +158,8 @@ class CommandGate {
   CommandGate(const AutopilotLimits& limits, const AutopilotTimeouts& timeouts,
               const InputBounds& bounds);
 
-  /// Validates and stores a command (the latest stamp wins).
+  /// Validates and stores a command (the latest stamp wins). Once update() has run, a stamp
+  /// more than InputBounds::max_command_lead_s past its time is out of range.
   InputResult set(const VelocityCommand& command);
   /// True while the latest accepted command is not older than its validity at `now_s`.
   bool fresh(double now_s) const;
@@ -177,6 +181,8 @@ class CommandGate {
   VelocityCommand command_;
   bool has_command_ = false;
   bool was_fresh_ = false;
+  bool has_now_ = false;
+  double now_s_ = 0.0;  ///< time of the latest update()
   std::uint64_t stale_events_ = 0;
 };
 

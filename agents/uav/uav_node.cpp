@@ -1,6 +1,7 @@
 #include "uav_node.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <mutex>
 #include <set>
 #include <string>
@@ -80,6 +81,16 @@ class StateReporter {
   const char* detail_ = nullptr;
 };
 
+/// Clears a reader's reaction before what it calls goes out of scope (the reader outlives it).
+struct ClearOnExit {
+  std::mutex& mutex;
+  std::function<void()>& fn;
+  ~ClearOnExit() {
+    std::lock_guard<std::mutex> lock(mutex);
+    fn = nullptr;
+  }
+};
+
 int run_dynamic(dds::AgentContext& ctx, const UavAgentOptions& options) {
   std::mutex mutex;
   Autopilot autopilot(options.config);  // refuses a bad parameter, naming it
@@ -104,6 +115,9 @@ int run_dynamic(dds::AgentContext& ctx, const UavAgentOptions& options) {
         std::lock_guard<std::mutex> lock(mutex);
         rejects.note("altimeter", autopilot.set_altimeter(from_idl(m)));
       });
+  // Realtime: set before the loop starts; a step on each accepted command, on the reader's
+  // thread (under `mutex`), so the rotors act on it now rather than at the next loop tick.
+  std::function<void()> on_command;
   dds::Reader<coop::UavVelocityCommand> command(
       p, dds::topics::kUavVelocityCmd, [&](const coop::UavVelocityCommand& m, const SampleInfo&) {
         std::lock_guard<std::mutex> lock(mutex);
@@ -112,6 +126,9 @@ int run_dynamic(dds::AgentContext& ctx, const UavAgentOptions& options) {
           command_origin = m.header().origin();
         }
         rejects.note("velocity command", r);
+        if (r == InputResult::kAccepted && on_command) {
+          on_command();
+        }
       });
   driver.input(imu);
   driver.input(velocity);
@@ -127,8 +144,7 @@ int run_dynamic(dds::AgentContext& ctx, const UavAgentOptions& options) {
   coop::RotorSpeedCommand msg;
   std::uint64_t stale_seen = 0;
   StateReporter state(ctx);
-  driver.run([&](double now_s) {
-    std::lock_guard<std::mutex> lock(mutex);
+  const auto step_and_publish = [&](double now_s, bool reactive) {  // under `mutex`
     const AutopilotOutput& out = autopilot.step(now_s);
     ctx.count_stale(autopilot.stale_events() - stale_seen);
     stale_seen = autopilot.stale_events();
@@ -138,7 +154,18 @@ int run_dynamic(dds::AgentContext& ctx, const UavAgentOptions& options) {
       msg.header().origin(out.command_fresh ? command_origin : coop::Origin{});
       writer.write(msg);
     }
-    state.report(out);
+    if (!reactive) {
+      state.report(out);
+    }
+  };
+  ClearOnExit clear_on_exit{mutex, on_command};
+  if (!ctx.lockstep()) {  // in lockstep the StepDriver protocol alone decides when to step
+    std::lock_guard<std::mutex> lock(mutex);
+    on_command = [&] { step_and_publish(driver.sim_time_s(), true); };
+  }
+  driver.run([&](double now_s) {
+    std::lock_guard<std::mutex> lock(mutex);
+    step_and_publish(now_s, false);
   });
   return 0;
 }
@@ -153,6 +180,7 @@ int run_ideal(dds::AgentContext& ctx, const UavAgentOptions& options) {
   dds::StepDriver driver(ctx, options.rate_hz);
   dds::Writer<coop::UavVelocityCommand> writer(ctx.participant(), dds::topics::kUavActuation);
   driver.output(writer);
+  std::function<void()> on_command;  // realtime: forward each accepted command at once
   dds::Reader<coop::UavVelocityCommand> command(
       ctx.participant(), dds::topics::kUavVelocityCmd,
       [&](const coop::UavVelocityCommand& m, const SampleInfo&) {
@@ -162,6 +190,9 @@ int run_ideal(dds::AgentContext& ctx, const UavAgentOptions& options) {
           command_origin = m.header().origin();
         }
         rejects.note("velocity command", r);
+        if (r == InputResult::kAccepted && on_command) {
+          on_command();
+        }
       });
   driver.input(command);
   spdlog::info("ideal kinematics: forwarding v_A to {} at {} Hz (zero when stale)",
@@ -170,8 +201,7 @@ int run_ideal(dds::AgentContext& ctx, const UavAgentOptions& options) {
   coop::UavVelocityCommand msg;
   std::uint64_t stale_seen = 0;
   StateReporter state(ctx);
-  driver.run([&](double now_s) {
-    std::lock_guard<std::mutex> lock(mutex);
+  const auto forward = [&](double now_s) {  // under `mutex`
     const bool fresh = gate.update(now_s);
     ctx.count_stale(gate.stale_events() - stale_seen);
     stale_seen = gate.stale_events();
@@ -186,6 +216,15 @@ int run_ideal(dds::AgentContext& ctx, const UavAgentOptions& options) {
                                                : to_string(AutopilotMode::kHoverNoCommand));
     }
     writer.write(msg);
+  };
+  ClearOnExit clear_on_exit{mutex, on_command};
+  if (!ctx.lockstep()) {  // in lockstep the StepDriver protocol alone decides when to forward
+    std::lock_guard<std::mutex> lock(mutex);
+    on_command = [&] { forward(driver.sim_time_s()); };
+  }
+  driver.run([&](double now_s) {
+    std::lock_guard<std::mutex> lock(mutex);
+    forward(now_s);
   });
   return 0;
 }

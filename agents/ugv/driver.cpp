@@ -41,6 +41,7 @@ void validate(const DriverConfig& c) {
   check_positive("scan_timeout_s", c.scan_timeout_s);
   check_positive("bounds.max_command_speed_m_s", c.bounds.max_command_speed_m_s);
   check_positive("bounds.max_command_valid_for_s", c.bounds.max_command_valid_for_s);
+  check_positive("bounds.max_command_lead_s", c.bounds.max_command_lead_s);
   if (c.bounds.max_scan_rays == 0) {
     throw std::invalid_argument("DriverConfig.bounds.max_scan_rays: must be > 0");
   }
@@ -76,7 +77,8 @@ InputResult Driver::set_command(const VelocityCommand& c) {
   if (!std::isfinite(c.stamp_s) || !c.velocity_m_s.allFinite() || !std::isfinite(c.valid_for_s)) {
     r = InputResult::kNonFinite;
   } else if (c.velocity_m_s.norm() > config_.bounds.max_command_speed_m_s || c.valid_for_s < 0.0 ||
-             c.valid_for_s > config_.bounds.max_command_valid_for_s) {
+             c.valid_for_s > config_.bounds.max_command_valid_for_s ||
+             (has_now_ && c.stamp_s > now_s_ + config_.bounds.max_command_lead_s)) {
     r = InputResult::kOutOfRange;
   } else if (has_command_ && c.stamp_s < command_.stamp_s) {
     r = InputResult::kOutOfOrder;
@@ -129,6 +131,8 @@ InputResult Driver::set_scan(const ScanView& s) {
 }
 
 const DriverOutput& Driver::step(double now_s) {
+  has_now_ = true;
+  now_s_ = now_s;
   DriverOutput& out = output_;
   const OdometryEstimate& odo = odometry_.estimate();
   const double validity_s =

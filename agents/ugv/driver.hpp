@@ -32,6 +32,9 @@ namespace coop::ugv {
 struct DriverBounds {
   double max_command_speed_m_s = 10.0;
   double max_command_valid_for_s = 10.0;
+  /// A command stamped more than this after the latest step's time is refused (it would stay
+  /// fresh that long and, being the newest, shut out every honest command stamped before it).
+  double max_command_lead_s = 1.0;
   std::size_t max_scan_rays = 360;  ///< idl kMaxLaserRays
 };
 
@@ -133,6 +136,8 @@ class Driver {
 
   VelocityCommand command_;
   bool has_command_ = false;
+  bool has_now_ = false;
+  double now_s_ = 0.0;  ///< time of the latest step()
   Freshness command_stale_;
   Freshness encoder_stale_;
   Freshness scan_stale_;

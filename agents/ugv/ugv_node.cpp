@@ -1,9 +1,11 @@
 #include "ugv_node.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <mutex>
 #include <set>
 #include <string>
+#include <utility>
 
 #include <spdlog/spdlog.h>
 
@@ -18,7 +20,9 @@ namespace {
 using eprosima::fastdds::dds::SampleInfo;
 
 /// Counts every refused sample on coop/status and logs the first of each (input, reason);
-/// samples of other robots on the shared keyed topics are only mentioned once per topic.
+/// samples of other robots on the shared keyed topics are not refusals (the topics carry the
+/// whole team, and only the controller and the simulator know which ids exist): the first is
+/// mentioned once per topic, each other id once per topic at debug level (64 ids at most).
 class InputLog {
  public:
   InputLog(dds::AgentContext& ctx, std::uint32_t id) : ctx_(ctx), id_(id) {}
@@ -28,12 +32,16 @@ class InputLog {
     }
     std::lock_guard<std::mutex> lock(mutex_);
     if (r == InputResult::kOtherRobot) {
-      // Keyed by the (static) topic name pointer: no allocation once each topic is known.
-      if (foreign_.insert(topic).second) {
+      // Keyed by the (static) topic name pointer and the id: no allocation once each is known.
+      if (foreign_topics_.insert(topic).second) {
         spdlog::info(
             "{} also carries other robots' samples (first: robot {}); robot {} ignores "
             "them",
             topic, sample_id, id_);
+      }
+      if (foreign_.size() < kMaxForeign && foreign_.insert({topic, sample_id}).second) {
+        spdlog::debug("{}: samples of robot {} are not for robot {}: ignored", topic, sample_id,
+                      id_);
       }
       return;
     }
@@ -49,7 +57,9 @@ class InputLog {
   std::uint32_t id_;
   std::mutex mutex_;
   std::set<std::string> logged_;
-  std::set<const char*> foreign_;
+  static constexpr std::size_t kMaxForeign = 64;
+  std::set<const char*> foreign_topics_;
+  std::set<std::pair<const char*, std::uint32_t>> foreign_;
 };
 
 /// Publishes the agent state for a driver output when it changes (the details are string
@@ -121,33 +131,52 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
   step_driver.output(odometry_writer);
   step_driver.output(oa_writer);
 
+  // Realtime: set before the loop starts; a step on each accepted command, on the reader's
+  // thread (under `mutex`), so the wheels act on it now rather than at the next loop tick.
+  std::function<void()> on_command;
+  // Realtime: only this robot's samples of the team-wide keyed topics (robot_filter.hpp), so N
+  // UGVs do not each receive all N robots' streams. Lockstep reads them all: the tick marks name
+  // the writers' last samples, which may be another robot's.
+  dds::ReaderOptions mine;
+  if (!ctx.lockstep()) {
+    mine.robot_id = id;
+  }
   dds::Reader<coop::UgvVelocityCommand> command(
-      p, dds::topics::kUgvVelocityCmd, [&](const coop::UgvVelocityCommand& m, const SampleInfo&) {
+      p, dds::topics::kUgvVelocityCmd,
+      [&](const coop::UgvVelocityCommand& m, const SampleInfo&) {
         std::lock_guard<std::mutex> lock(mutex);
         const InputResult r = driver.set_command(from_idl(m));
         if (r == InputResult::kAccepted) {
           command_origin = m.header().origin();
         }
         log.note(dds::topics::kUgvVelocityCmd.info.name.data(), m.robot_id(), r);
-      });
+        if (r == InputResult::kAccepted && on_command) {
+          on_command();
+        }
+      },
+      mine);
   dds::Reader<coop::WheelEncoders> encoders(
-      p, dds::topics::kEncoders, [&](const coop::WheelEncoders& m, const SampleInfo&) {
+      p, dds::topics::kEncoders,
+      [&](const coop::WheelEncoders& m, const SampleInfo&) {
         std::lock_guard<std::mutex> lock(mutex);
         const InputResult r = driver.set_encoders(from_idl(m));
         if (r == InputResult::kAccepted) {
           encoder_origin = m.header().origin();
         }
         log.note(dds::topics::kEncoders.info.name.data(), m.robot_id(), r);
-      });
+      },
+      mine);
   dds::Reader<coop::LaserScan> scan(
-      p, dds::topics::kLaserScan, [&](const coop::LaserScan& m, const SampleInfo&) {
+      p, dds::topics::kLaserScan,
+      [&](const coop::LaserScan& m, const SampleInfo&) {
         std::lock_guard<std::mutex> lock(mutex);
         const InputResult r = driver.set_scan(from_idl(m));
         if (r == InputResult::kAccepted) {
           scan_origin = m.header().origin();
         }
         log.note(dds::topics::kLaserScan.info.name.data(), m.robot_id(), r);
-      });
+      },
+      mine);
   step_driver.input(command);
   step_driver.input(encoders);
   step_driver.input(scan);
@@ -165,8 +194,9 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
   coop::ObstacleAvoidance oa_msg;
   std::uint64_t stale_seen = 0;
   StateReporter state(ctx);
-  step_driver.run([&](double now_s) {
-    std::lock_guard<std::mutex> lock(mutex);
+  // One step and its actuation (and odometry when new); the loop's steps (not `reactive`) also
+  // publish v_oa and the state. Under `mutex`.
+  const auto step_and_publish = [&](double now_s, bool reactive) {
     const DriverOutput& out = driver.step(now_s);
     ctx.count_stale(driver.stale_events() - stale_seen);
     stale_seen = driver.stale_events();
@@ -185,10 +215,30 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
       odometry_msg.header().origin(encoder_origin);
       odometry_writer.write(odometry_msg);
     }
+    if (reactive) {
+      return;
+    }
     to_idl(out, id, now_s, oa_msg);
     oa_msg.header().origin(out.scan_fresh ? scan_origin : coop::Origin{});
     oa_writer.write(oa_msg);
     state.report(out);
+  };
+  // Cleared before step_and_publish goes out of scope (the command reader outlives it).
+  struct ClearOnExit {
+    std::mutex& mutex;
+    std::function<void()>& fn;
+    ~ClearOnExit() {
+      std::lock_guard<std::mutex> lock(mutex);
+      fn = nullptr;
+    }
+  } clear_on_exit{mutex, on_command};
+  if (!ctx.lockstep()) {  // in lockstep the StepDriver protocol alone decides when to step
+    std::lock_guard<std::mutex> lock(mutex);
+    on_command = [&] { step_and_publish(step_driver.sim_time_s(), true); };
+  }
+  step_driver.run([&](double now_s) {
+    std::lock_guard<std::mutex> lock(mutex);
+    step_and_publish(now_s, false);
   });
   return 0;
 }

@@ -1,9 +1,14 @@
 // coop_weighting: the weighting-gain broadcaster. Reads every coop/ugv/oa, broadcasts
 // w_G = 1 + k_oa max_i |v_oa,i| on coop/weighting/gain at --rate. k_oa follows the mission.
 #include <mutex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
+#include "controller_core.hpp"
 #include "coop/dds/agent.hpp"
 #include "coop/dds/reader.hpp"
 #include "coop/dds/step_driver.hpp"
@@ -11,18 +16,40 @@
 #include "mission_io.hpp"
 #include "weighting_gain.hpp"
 
+namespace {
+
+std::vector<std::uint32_t> parse_ids(const std::string& text) {
+  std::vector<std::uint32_t> ids;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (!item.empty()) {
+      ids.push_back(static_cast<std::uint32_t>(std::stoul(item)));
+    }
+  }
+  return ids;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   coop::dds::AgentRunner runner("coop_weighting", "weighting",
                                 "Broadcasts w_G = 1 + k_oa max_i |v_oa,i|.");
   double k_oa = 200.0;
   double rate_hz = 100.0;
   double stale_s = 0.5;
+  std::string ugv_ids;
   runner.options().add("k-oa", "slope k_oa, s/m, until a mission says otherwise", &k_oa);
   runner.options().add("rate", "broadcast rate, Hz", &rate_hz);
   runner.options().add("stale-after", "a v_oa older than this is left out, s", &stale_s);
+  runner.options().add("ugv-ids",
+                       "comma-separated robot ids of the team; a v_oa of any other id is "
+                       "refused (default: every id is taken)",
+                       &ugv_ids);
   return runner.run(argc, argv, [&](coop::dds::AgentContext& ctx) {
-    coop::weighting::WeightingGainBroadcaster core(k_oa, stale_s);
+    coop::weighting::WeightingGainBroadcaster core(k_oa, stale_s, parse_ids(ugv_ids));
+    core.set_only_earlier_terms(ctx.lockstep());  // deterministic lockstep (see the header)
     std::mutex mutex;
+    std::set<std::uint32_t> warned_ids;
     auto& p = ctx.participant();
     coop::dds::Writer<coop::WeightingGain> out(p, coop::dds::topics::kWeightingGain);
     coop::dds::Reader<coop::ObstacleAvoidance> oa(
@@ -32,21 +59,32 @@ int main(int argc, char** argv) {
           if (!core.on_oa(m.robot_id(), m.header().sim_time_s(),
                           {m.v_oa_m_s().x(), m.v_oa_m_s().y()})) {
             ctx.count_rejected();
+            if (core.unknown_ids().count(m.robot_id()) != 0 &&
+                warned_ids.insert(m.robot_id()).second) {
+              spdlog::warn("ignoring v_oa of robot id {}: not in the team ({})", m.robot_id(),
+                           ugv_ids);
+            }
           }
         });
+    // The whole mission is checked (as the controller does), not only k_oa: a mission the
+    // controller refuses must not change the gain either.
     coop::controller::RevisionGate revisions;
     coop::dds::Reader<coop::MissionSettings> mission(
         p, coop::dds::topics::kMission,
         [&](const coop::MissionSettings& m, const eprosima::fastdds::dds::SampleInfo&) {
           std::lock_guard<std::mutex> lock(mutex);
-          if (!revisions.newer(m.revision())) {
+          if (!revisions.is_newer(m.revision())) {
             return;  // an older revision (another writer's, received late)
           }
-          if (core.set_k_oa(m.k_oa_s_m())) {
+          const auto why =
+              coop::controller::check_mission_plausible(coop::controller::mission_from_idl(m));
+          if (!why && core.set_k_oa(m.k_oa_s_m())) {
+            revisions.accept(m.revision());
             spdlog::info("k_oa = {} s/m from mission revision {}", m.k_oa_s_m(), m.revision());
           } else {
             ctx.count_rejected();
-            spdlog::warn("mission revision {}: k_oa {} rejected", m.revision(), m.k_oa_s_m());
+            spdlog::warn("mission revision {} rejected: {}; keeping k_oa {} s/m", m.revision(),
+                         why ? *why : "k_oa out of range", core.k_oa_s_m());
           }
         });
     coop::dds::StepDriver driver(ctx, rate_hz);

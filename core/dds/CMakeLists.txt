@@ -2,6 +2,7 @@
 # agent runner). Algorithms never include it.
 add_library(coop_dds STATIC
   src/participant.cpp
+  src/shm_reclaim.cpp
   src/endpoints.cpp
   src/topics.cpp
   src/agent.cpp

@@ -32,6 +32,14 @@ void to_idl(const Eigen::Quaterniond& q, coop::Quaternion& out) {
 
 bool finite(double v) { return std::isfinite(v); }
 
+// Plausibility bounds of the actuation inputs: beyond them a sample is absurd and refused.
+constexpr double kMaxUavSpeedM_S = 20.0;     // ideal-kinematics v_A
+constexpr double kMaxYawRateRad_S = 10.0;    // ideal-kinematics yaw rate
+constexpr double kMaxUgvSpeedM_S = 10.0;     // ideal-kinematics v_G + v_oa
+constexpr double kMaxValidForS = 10.0;       // a command's own validity
+constexpr double kMaxCommandLeadS = 1.0;     // stamped this far past the simulator's time
+constexpr std::size_t kMaxLoggedKinds = 64;  // distinct rejection reasons logged
+
 }  // namespace
 
 SimNode::SimNode(dds::AgentContext& ctx, const WorldConfig& config, const SimNodeOptions& options)
@@ -67,6 +75,12 @@ SimNode::SimNode(dds::AgentContext& ctx, const WorldConfig& config, const SimNod
             reject("non-finite UAV velocity actuation");
             return;
           }
+          if (std::sqrt(v.x() * v.x() + v.y() * v.y() + v.z() * v.z()) > kMaxUavSpeedM_S ||
+              std::abs(m.yaw_rate_rad_s()) > kMaxYawRateRad_S || m.valid_for_s() < 0.0 ||
+              m.valid_for_s() > kMaxValidForS || from_future(m.header().sim_time_s())) {
+            reject("UAV velocity actuation out of range (speed, yaw rate, validity or stamp)");
+            return;
+          }
           UavVelocityCommand c;
           c.stamp_s = m.header().sim_time_s();
           c.velocity_m_s = {v.x(), v.y(), v.z()};
@@ -86,6 +100,11 @@ SimNode::SimNode(dds::AgentContext& ctx, const WorldConfig& config, const SimNod
           }
           if (!world_.ugv_index(m.robot_id())) {
             reject("UGV velocity actuation for unknown robot id " + std::to_string(m.robot_id()));
+            return;
+          }
+          if (std::hypot(v.x(), v.y()) > kMaxUgvSpeedM_S || m.valid_for_s() < 0.0 ||
+              m.valid_for_s() > kMaxValidForS || from_future(m.header().sim_time_s())) {
+            reject("UGV velocity actuation out of range (speed, validity or stamp)");
             return;
           }
           UgvVelocityCommand c;
@@ -110,8 +129,8 @@ SimNode::SimNode(dds::AgentContext& ctx, const WorldConfig& config, const SimNod
                  w <= 2.0 * world_.config().uav.params.max_rotor_speed_rad_s;
             c.rotor_speed_rad_s[static_cast<std::size_t>(i)] = w;
           }
-          if (!ok) {
-            reject("rotor command non-finite, negative or absurd");
+          if (!ok || from_future(c.stamp_s)) {
+            reject("rotor command non-finite, negative, absurd or stamped in the future");
             return;
           }
           std::lock_guard<std::mutex> lock(pending_mutex_);
@@ -129,6 +148,12 @@ SimNode::SimNode(dds::AgentContext& ctx, const WorldConfig& config, const SimNod
             reject("wheel command for unknown robot id " + std::to_string(m.robot_id()));
             return;
           }
+          const double max_wheel = 2.0 * world_.config().ugv_params.max_wheel_speed_rad_s;
+          if (std::abs(m.left_rad_s()) > max_wheel || std::abs(m.right_rad_s()) > max_wheel ||
+              from_future(m.header().sim_time_s())) {
+            reject("wheel command absurd or stamped in the future");
+            return;
+          }
           WheelCommand c;
           c.robot_id = m.robot_id();
           c.stamp_s = m.header().sim_time_s();
@@ -144,11 +169,25 @@ SimNode::SimNode(dds::AgentContext& ctx, const WorldConfig& config, const SimNod
   if (ugv_velocity_reader_) ugv_velocity_reader_->set_mark_table(marks_);
 
   if (ctx.lockstep()) {
+    events_ = std::make_unique<dds::Writer<coop::TeamEvent>>(p, dds::topics::kTeamEvents);
     done_reader_ = std::make_unique<dds::Reader<coop::StepDone>>(
         p, dds::topics::kStepDone,
-        [this](const coop::StepDone& d, const eprosima::fastdds::dds::SampleInfo&) {
+        [this](const coop::StepDone& d, const eprosima::fastdds::dds::SampleInfo& info) {
           std::lock_guard<std::mutex> lock(done_mutex_);
-          auto& ticks = done_[d.agent().to_string()];
+          const std::string agent = d.agent().to_string();
+          std::array<std::uint8_t, 16> writer{};
+          for (std::size_t i = 0; i < writer.size(); ++i) {
+            writer[i] = info.publication_handle.value[i];
+          }
+          const auto known = done_writer_.find(agent);
+          if (known == done_writer_.end()) {
+            done_writer_.emplace(agent, writer);
+          } else if (known->second != writer) {
+            known->second = writer;
+            lockstep_event(agent, "replaced: a new process acknowledges its ticks (StepDone " +
+                                      std::to_string(d.tick()) + ")");
+          }
+          auto& ticks = done_[agent];
           ticks[d.tick()] = dds::to_marks(d.marks());
           while (ticks.size() > 64) {
             ticks.erase(ticks.begin());
@@ -164,12 +203,41 @@ SimNode::SimNode(dds::AgentContext& ctx, const WorldConfig& config, const SimNod
 
 SimNode::~SimNode() = default;
 
+void SimNode::lockstep_event(const std::string& agent, const std::string& detail) {
+  spdlog::info("lockstep: {} {}", agent, detail);
+  lockstep_events_.emplace_back(agent, detail);
+}
+
+void SimNode::publish_lockstep_events() {
+  std::vector<std::pair<std::string, std::string>> events;
+  {
+    std::lock_guard<std::mutex> lock(done_mutex_);
+    events.swap(lockstep_events_);
+  }
+  for (const auto& [agent, detail] : events) {
+    coop::TeamEvent e;
+    e.header().sim_time_s(world_.sim_time_s());
+    e.kind("lockstep");
+    e.target(agent.substr(0, 32));
+    e.detail(detail.substr(0, 160));
+    events_->write(e);
+  }
+}
+
 void SimNode::reject(const std::string& what) {
   ctx_.count_rejected();
   std::lock_guard<std::mutex> lock(pending_mutex_);
-  if (rejected_kinds_logged_.insert(what).second) {
-    spdlog::warn("rejected: {} (further ones are only counted in coop/status)", what);
+  if (rejected_kinds_logged_.size() < kMaxLoggedKinds &&
+      rejected_kinds_logged_.insert(what).second) {
+    spdlog::warn("rejected: {} (further ones are only counted in coop/status){}", what,
+                 rejected_kinds_logged_.size() == kMaxLoggedKinds
+                     ? "; no other rejection reason will be logged"
+                     : "");
   }
+}
+
+bool SimNode::from_future(double stamp_s) const {
+  return stamp_s > sim_time_s_.load() + kMaxCommandLeadS;
 }
 
 void SimNode::apply_pending() {
@@ -299,6 +367,7 @@ void SimNode::advance_tick() {
   for (std::uint64_t i = 0; i < steps_per_tick_; ++i) {
     publish(world_.step());
   }
+  sim_time_s_.store(world_.sim_time_s());
   ++tick_;
 }
 
@@ -434,8 +503,9 @@ int SimNode::run_lockstep() {
         }
         const auto it = done_.find(a);
         if (it != done_.end() && !it->second.empty() && it->second.rbegin()->first + 1 >= tick_) {
-          spdlog::info("lockstep: {} is back (acknowledged tick {}); waiting for it from tick {}",
-                       a, it->second.rbegin()->first, tick_);
+          lockstep_event(a, "is back: acknowledged tick " +
+                                std::to_string(it->second.rbegin()->first) +
+                                ", waited for again from tick " + std::to_string(tick_));
           active.insert(a);
         }
       }
@@ -452,6 +522,8 @@ int SimNode::run_lockstep() {
               "lockstep tick {}: no StepDone from {} within {} s; continuing without it "
               "until it acknowledges a tick again",
               tick_, a, ctx_.options().lockstep_timeout_s);
+          lockstep_event(a, fmt::format("dropped: no StepDone for tick {} within {:g} s", tick_,
+                                        ctx_.options().lockstep_timeout_s));
           done_[a].clear();
           it = active.erase(it);
           continue;
@@ -461,6 +533,7 @@ int SimNode::run_lockstep() {
         ++it;
       }
     }
+    publish_lockstep_events();
     std::vector<runtime::Mark> missing;
     if (!ctx_.stop_requested() &&
         !marks_->wait(previous_marks, relevant_commands, std::chrono::steady_clock::now() + timeout,

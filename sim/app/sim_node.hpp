@@ -5,6 +5,8 @@
 /// (core/dds/include/coop/dds/step_driver.hpp).
 #pragma once
 
+#include <array>
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -55,7 +57,14 @@ class SimNode {
   void apply_pending();
   void publish(const StepOutput& out);
   void reject(const std::string& what);
+  /// True if a command stamped `stamp_s` claims a time more than 1 s past the simulator's: it
+  /// would stay "fresh" for that long and shut out every honest command stamped before it.
+  bool from_future(double stamp_s) const;
   std::vector<runtime::Mark> own_marks() const;
+  /// Lockstep: queues a coop/events sample (kind "lockstep") about `agent`; published by
+  /// publish_lockstep_events() from the simulation thread. Call with done_mutex_ held.
+  void lockstep_event(const std::string& agent, const std::string& detail);
+  void publish_lockstep_events();
   void update_status();
 
   dds::AgentContext& ctx_;
@@ -68,11 +77,18 @@ class SimNode {
   std::mutex pending_mutex_;
   PendingCommands pending_;
   std::set<std::string> rejected_kinds_logged_;
+  std::atomic<double> sim_time_s_{0.0};  ///< world time, for the commands' reader threads
 
   std::shared_ptr<runtime::MarkTable> marks_ = std::make_shared<runtime::MarkTable>();
   std::mutex done_mutex_;
   std::condition_variable done_cv_;
   std::map<std::string, std::map<std::uint64_t, std::vector<runtime::Mark>>> done_;
+  /// Lockstep: the StepDone writer of each agent (its publication handle): a new one for a
+  /// known agent means a new process replaced it (restarted after a kill), which may happen
+  /// within one lockstep timeout, before the simulator (or anybody) missed a tick.
+  std::map<std::string, std::array<std::uint8_t, 16>> done_writer_;
+  std::vector<std::pair<std::string, std::string>> lockstep_events_;
+  std::unique_ptr<dds::Writer<coop::TeamEvent>> events_;
   std::uint64_t lockstep_timeouts_ = 0;
 
   std::unique_ptr<dds::Writer<coop::Imu>> imu_;

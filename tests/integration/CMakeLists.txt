@@ -28,6 +28,7 @@ function(coop_add_dds_test name label)
 endfunction()
 
 coop_add_dds_test(dds_topics_test dds SOURCES dds_topics_test.cpp LIBS coop_dds)
+coop_add_dds_test(hosts_participant_test dds SOURCES hosts_participant_test.cpp LIBS coop_dds)
 coop_add_dds_test(agent_process_test process SOURCES agent_process_test.cpp
                   DEPENDS coop_heartbeat coop_monitor)
 
@@ -39,12 +40,29 @@ add_test(NAME network_no_leak
 set_tests_properties(network_no_leak PROPERTIES LABELS "process;netns" SKIP_RETURN_CODE 77
                      TIMEOUT 120)
 
+# One team over three hosts (network namespaces on a bridge, tc netem): coopctl host on each,
+# one coopctl launch, discovery servers with one killed and restarted mid-run (README "Several
+# hosts").
+add_test(NAME hosts_netns
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hosts_netns_test.sh ${CMAKE_BINARY_DIR}
+                 ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(hosts_netns PROPERTIES LABELS "process;netns" SKIP_RETURN_CODE 77
+                     TIMEOUT 240 RUN_SERIAL TRUE)
+
 # The simulator process.
 add_executable(truth_dump truth_dump.cpp)
 target_link_libraries(truth_dump PRIVATE coop_dds)
 coop_project_target(truth_dump)
 coop_add_dds_test(sim_process_test process SOURCES sim_process_test.cpp
                   DEPENDS coop_sim truth_dump)
+
+# /dev/shm and participant ids over hundreds of kill -9's: the measuring tool (run by hand
+# through launch_scripts/shm_kill_campaign.sh) and a short campaign of it as a test.
+add_executable(shm_kill_campaign shm_kill_campaign.cpp)
+target_link_libraries(shm_kill_campaign PRIVATE coop_dds coop_test_process)
+coop_project_target(shm_kill_campaign)
+coop_add_dds_test(shm_reclaim_test process SERIAL SOURCES shm_reclaim_test.cpp
+                  DEPENDS shm_kill_campaign coop_monitor)
 
 # The controller process against a stub team: failover, scheme switch, fallbacks.
 coop_add_dds_test(controller_process_test process SERIAL SOURCES controller_process_test.cpp
@@ -54,6 +72,12 @@ coop_add_dds_test(controller_process_test process SERIAL SOURCES controller_proc
 # realtime tracking, safe behaviour without commands, start-up failures.
 coop_add_dds_test(robot_agents_test process SERIAL SOURCES robot_agents_test.cpp LIBS coop_dds
                   DEPENDS coop_sim coop_uav coop_ugv truth_dump)
+
+# Bad input never hurts: NaN/Inf, absurd, future-stamped and wrong-id samples on every command
+# and estimate topic, injected into the real simulator, robot agents, controller, weighting and
+# localizer: refused, counted, never applied, one warning per unknown id.
+coop_add_dds_test(bad_input_test process SERIAL SOURCES bad_input_test.cpp LIBS coop_dds
+                  DEPENDS coop_sim coop_uav coop_ugv coop_controller coop_weighting coop_localizer)
 
 # The whole team through coopctl (label "team": minutes, not seconds).
 coop_add_dds_test(team_test team SERIAL SOURCES team_test.cpp LIBS coop_dds coop_proto
@@ -87,3 +111,18 @@ target_compile_definitions(latency_process_test PRIVATE COOP_SOURCE_DIR="${CMAKE
 # `coopctl bench` smoke run: a few pings per implementation (label bench; skips without ddsperf).
 coop_add_dds_test(bench_smoke_test bench SERIAL SOURCES bench_smoke_test.cpp LIBS coop_proto
                   DEPENDS coopctl)
+
+# QoS settings over the XML profiles (issue 9): applied to the right endpoints, mismatches loud.
+coop_add_dds_test(qos_settings_dds_test dds SOURCES qos_settings_dds_test.cpp LIBS coop_dds)
+# `coopctl sweep` (two short cells, the QoS the writers announce) and `coopctl latency --ping`.
+coop_add_dds_test(sweep_process_test process SERIAL SOURCES sweep_process_test.cpp
+                  LIBS coop_proto
+                  DEPENDS coopctl coop_sim coop_controller coop_weighting coop_mission coop_uav
+                          coop_ugv coop_localizer coop_record)
+target_compile_definitions(sweep_process_test PRIVATE COOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# `coopctl scale` on a 4-UGV real-time team for a few seconds: sane figures, not a speed (issue 9).
+coop_add_dds_test(scale_process_test process SERIAL SOURCES scale_process_test.cpp LIBS coop_proto
+                  DEPENDS coopctl coop_sim coop_controller coop_weighting coop_mission coop_uav
+                          coop_ugv coop_localizer coop_record)
+# The robot content filter, match counts and shared-memory unicast of core/dds (issue 9, scale).
+coop_add_dds_test(dds_scale_test dds SOURCES dds_scale_test.cpp LIBS coop_dds)

@@ -17,6 +17,8 @@
 #include "coop/dds/reader.hpp"
 #include "coop/dds/writer.hpp"
 #include "coop/runtime/clock.hpp"
+#include "support/eventually.hpp"
+#include "support/mission_msg.hpp"
 #include "support/process.hpp"
 
 namespace coop::testing {
@@ -61,21 +63,7 @@ class StubTeam {
   void set_gain_enabled(bool on) { gain_on_ = on; }
   void set_ugv4_alive(bool on) { ugv4_alive_ = on; }
   void publish_mission(Scheme scheme, std::uint32_t revision) {
-    MissionSettings m;
-    m.revision(revision);
-    m.gamma_star(0.0625);
-    m.formation_radius_m(0.5);
-    m.formation_enabled(true);
-    m.k_p().x(1);
-    m.k_p().y(1);
-    m.k_p().z(1);
-    m.k_s(1);
-    m.scheme(scheme);
-    m.w_a().x(1);
-    m.w_a().y(1);
-    m.w_a().z(1);
-    m.w_g(1);
-    m.k_oa_s_m(200);
+    MissionSettings m = testing::valid_mission(revision, scheme);
     mission_.write(m);
   }
   struct Arrival {
@@ -154,15 +142,7 @@ class StubTeam {
   std::thread thread_;
 };
 
-template <class Pred>
-bool eventually(Pred pred, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(10ms);
-  }
-  return pred();
-}
+using coop::testing::eventually;
 
 Process start_controller(int domain, const std::string& name, int strength) {
   return Process({controller(), "--domain", std::to_string(domain), "--name", name,

@@ -185,9 +185,7 @@ TEST(CoopctlTools, ScheduledAndRequestedFaultsAreInjectedRecordedAndSurvived) {
   EXPECT_LT(std::stod(m[1]), 0.01) << summary;
 }
 
-// Realtime: in lockstep a killed agent stalls the simulator for the lockstep timeout, and a
-// restart within that stall can come back before the controller (which judges staleness in
-// sim time) ever drops it; the team survives, but the fault is then not seen as such.
+// Realtime; the lockstep variant follows.
 TEST(CoopctlTools, ASeededFaultCampaignIsDetectedAndRecoveredWithNothingLost) {
   const int domain = unique_domain();
   const std::string out = "/tmp/coop-campaign-" + std::to_string(getpid());
@@ -208,6 +206,32 @@ TEST(CoopctlTools, ASeededFaultCampaignIsDetectedAndRecoveredWithNothingLost) {
   }
   // The campaign is the seed's: the scenario written into the run folder lists it.
   EXPECT_NE(read_file(out + "/scenario.txtpb").find("seed: 3"), std::string::npos);
+}
+
+// Lockstep: a killed agent stalls the simulator for the lockstep timeout and no sim time passes,
+// so a restart within that stall comes back before the controller (which judges staleness in
+// sim time) could drop it. The simulator, which waits for it, reports the drop or the new
+// process on coop/events (kind "lockstep"), and the campaign counts that as the detection.
+TEST(CoopctlTools, ALockstepFaultCampaignIsDetectedThroughTheSimulator) {
+  const int domain = unique_domain();
+  const std::string out = "/tmp/coop-campaign-lockstep-" + std::to_string(getpid());
+  std::filesystem::remove_all(out);
+  auto [rc, text] =
+      run({"faults",
+           std::string(COOP_SOURCE_DIR) + "/launch_scripts/scenarios/paper_sim1_scheme2.txtpb",
+           "--events", "3", "--seed", "5", "--spacing", "4", "--targets",
+           "ugv_2,localizer,controller", "--time-mode", "lockstep", "--domain",
+           std::to_string(domain), "--out", out, "--json", out + "/campaign.json"},
+          240s);
+  EXPECT_EQ(rc, 0) << text;
+  const std::string json = read_file(out + "/campaign.json");
+  for (const char* want :
+       {"\"faults\": 3", "\"detected\": 3", "\"recovered\": 3", "\"collisions\": 0",
+        "\"lost_records\": 0", "lockstep: or the simulator drops or replaces it"}) {
+    EXPECT_NE(json.find(want), std::string::npos) << want << "\n" << json;
+  }
+  EXPECT_NE(read_file(out + "/logs/sim.log").find("replaced: a new process acknowledges"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 // In-process DDS tests (label dds): every topic of the table round-trips through its QoS
 // profile with the typed Writer/Reader, headers are stamped, the default participant profile is
 // the loopback-only one, and QoS mismatches are detected rather than silent.
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,6 +21,7 @@
 #include "coop/dds/reader.hpp"
 #include "coop/dds/topics.hpp"
 #include "coop/dds/writer.hpp"
+#include "support/eventually.hpp"
 #include "support/process.hpp"
 
 namespace coop::dds {
@@ -26,17 +29,7 @@ namespace {
 
 using namespace std::chrono_literals;
 
-template <class Pred>
-bool eventually(Pred pred, std::chrono::milliseconds timeout = 5s) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (pred()) {
-      return true;
-    }
-    std::this_thread::sleep_for(5ms);
-  }
-  return pred();
-}
+using coop::testing::eventually;
 
 class DdsTopics : public ::testing::Test {
  protected:
@@ -235,13 +228,28 @@ TEST_F(ParticipantId, AnIdGivenBackIsHandedOutLast) {
   }
 }
 
-TEST_F(ParticipantId, SkipsIdsWhosePortsAKilledProcessLeftBehind) {
+TEST_F(ParticipantId, SkipsIdsWhosePortsALiveProcessHoldsAndReusesThoseOfDeadOnes) {
   // Domain 3: unicast ports 7400 + 750 + 10 + 2 id (discovery) and + 11 + 2 id (user data).
-  std::ofstream(dir_ + "/fastrtps_port8160");  // discovery port of id 0
-  std::ofstream(dir_ + "/fastrtps_port8163");  // user-data port of id 1
-  const std::vector<int> fds = claim_all(3, dir_);
-  EXPECT_EQ(fds.size(), 118u) << "every id but 0 and 1";
+  // Id 0's discovery port is held (its lock flocked, as by a live Fast DDS participant that did
+  // not claim its id here); id 1's user-data port was left by a dead process (lock free) and id
+  // 2's by one that closed it while a peer held it (no lock file at all).
+  std::ofstream(dir_ + "/fastrtps_port8160");
+  std::ofstream(dir_ + "/fastrtps_port8160_el");
+  const int held = ::open((dir_ + "/fastrtps_port8160_el").c_str(), O_RDONLY);
+  ASSERT_GE(held, 0);
+  ASSERT_EQ(::flock(held, LOCK_EX), 0);
+  std::ofstream(dir_ + "/fastrtps_port8163");
+  std::ofstream(dir_ + "/fastrtps_port8163_el");
+  std::ofstream(dir_ + "/fastrtps_port8164");
+  std::vector<int> fds = claim_all(3, dir_);
+  EXPECT_EQ(fds.size(), 119u) << "every id but 0";
   for (int fd : fds) release_participant_id(fd);
+  ::close(held);
+  fds = claim_all(3, dir_);
+  EXPECT_EQ(fds.size(), 120u) << "id 0 is free once its holder is gone";
+  for (int fd : fds) release_participant_id(fd);
+  EXPECT_TRUE(std::filesystem::exists(dir_ + "/fastrtps_port8163"))
+      << "ports are kept: the next owner of the id reuses them";
 }
 
 TEST_F(ParticipantId, AKilledHolderReleasesItsId) {

@@ -21,6 +21,7 @@
 #include "coop/dds/writer.hpp"
 #include "coop/runtime/clock.hpp"
 #include "scenario.hpp"
+#include "support/eventually.hpp"
 #include "support/process.hpp"
 
 namespace coop::testing {
@@ -32,17 +33,7 @@ using localizer::test::ScenarioConfig;
 
 std::string localizer_bin() { return bin("agents/localizer/coop_localizer"); }
 
-template <class Pred>
-bool eventually(Pred pred, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (pred()) {
-      return true;
-    }
-    std::this_thread::sleep_for(10ms);
-  }
-  return pred();
-}
+using coop::testing::eventually;
 
 coop::Vector3 vec(const Eigen::Vector3d& v) {
   coop::Vector3 out;

@@ -259,14 +259,46 @@ TEST(Team, PaperGazeboInLockstepKeepsThePrimaryTaskThroughTheAvoidance) {
   EXPECT_EQ(s.seed(), 2u) << "the scenario's seed, carried through the recording's metadata";
 }
 
+// The whole team in lockstep, twice with one seed: every figure of the two runs is bit-identical
+// (noisy sensors, wind, the localizer, the controller and the weighting gain included). 16 s of
+// paper_gazebo reach the obstacle, so w_G, which is computed beside the controller at each tick,
+// takes part.
+TEST(Team, TwoLockstepRunsOfTheWholeTeamWithOneSeedAreBitIdentical) {
+  std::vector<summary::RunSummary> runs;
+  for (int i = 0; i < 2; ++i) {
+    const std::string out =
+        "/tmp/coop-team-twice-" + std::to_string(getpid()) + "-" + std::to_string(i);
+    Process ctl({bin("agents/coopctl/coopctl"), "launch", scenario("paper_gazebo"), "--domain",
+                 std::to_string(unique_domain()), "--out", out, "--time-mode", "lockstep",
+                 "--duration", "16"});
+    const auto rc = ctl.wait(180s);
+    ASSERT_TRUE(rc.has_value()) << "coopctl did not finish";
+    ASSERT_EQ(*rc, 0) << ctl.stdout_text() << ctl.stderr_text();
+    runs.push_back(read_summary(out));
+  }
+  const auto& a = runs[0];
+  const auto& b = runs[1];
+  ASSERT_GT(a.peak_w_g(), 1.0) << "the obstacle was reached: the weighting gain took part";
+  EXPECT_EQ(a.ep_norm_initial(), b.ep_norm_initial());
+  EXPECT_EQ(a.ep_norm_final(), b.ep_norm_final());
+  EXPECT_EQ(a.es_norm_final(), b.es_norm_final());
+  EXPECT_EQ(a.peak_w_g(), b.peak_w_g());
+  EXPECT_EQ(a.min_ugv_distance_m(), b.min_ugv_distance_m());
+  EXPECT_EQ(a.min_obstacle_clearance_m(), b.min_obstacle_clearance_m());
+  EXPECT_EQ(a.mean_uav_speed_m_s(), b.mean_uav_speed_m_s());
+}
+
 TEST(Team, KilledUgvLeavesTheTeamAndItsRestartRejoinsTheLockstepAndTheTask) {
   const int domain = unique_domain();
   Observer obs(domain);
   const std::string out = "/tmp/coop-team-kill-" + std::to_string(getpid());
   // A long scenario that this test ends itself (SIGINT) once the restarted UGV is back, so the
-  // kill, the drop and the rejoin all fall inside the run however fast the machine is.
+  // kill, the drop and the rejoin all fall inside the run however fast the machine is. The
+  // restart waits 4 s: longer than the simulator's 2 s StepDone timeout, so the lockstep goes on
+  // without UGV 4 and the controller sees its v_oa go stale. (A replacement that acknowledges
+  // ticks within those 2 s simply takes the dead process's place and nothing is dropped.)
   Process ctl({bin("agents/coopctl/coopctl"), "launch", scenario("paper_sim1_scheme2"), "--domain",
-               std::to_string(domain), "--out", out, "--duration", "600", "--restart-delay", "1"});
+               std::to_string(domain), "--out", out, "--duration", "600", "--restart-delay", "4"});
   const auto last = [&obs]() {
     const auto s = obs.samples();
     return s.empty() ? Sample{} : s.back();

@@ -6,9 +6,15 @@
 
   Participant profiles (choose with - -profile NAME or COOP_PROFILE):
     coop_local       default: shared memory + UDPv4 on 127.0.0.1 only, builtin transports off
+                     (unicast over shared memory, UDPv4 multicast for discovery)
     coop_udp_local   UDPv4 on 127.0.0.1 only (no shared memory), builtin transports off
     coop_shm_only    shared memory only
   Every one keeps all traffic on this machine.
+    coop_hosts       a team over several hosts (README "Several hosts"): shared memory + UDPv4,
+                     discovery CLIENT of the servers in $COOP_DISCOVERY_SERVERS; the code
+                     (core/dds/src/participant.cpp) adds the servers and restricts UDPv4 to
+                     127.0.0.1 plus this host's $COOP_INTERFACE. Here the whitelist is
+                     127.0.0.1 only, so the profile alone never leaves the machine.
 
   Endpoint profiles (the topic table in core/dds/include/coop/dds/topics.hpp names one per
   topic; the same name is used for the writer and the reader):
@@ -26,6 +32,13 @@
               publication handle). One writer may publish several instances (robot ids): the
               liveliness is the writer's, not the instance's.
     lockstep  lockstep protocol: reliable, volatile, keep last 8
+    host_command  coopctl launch -> coopctl host (coop/host/command, keyed by host): reliable,
+              transient local (a daemon that starts late gets the current command), keep last 1,
+              MANUAL_BY_TOPIC liveliness 2 s asserted by the launcher: a daemon whose launcher
+              is lost stops the team's processes. Dynamic history memory (the command carries
+              every process's command line).
+    host_status   coopctl host -> coopctl launch (coop/host/status, keyed by host): reliable,
+              volatile, keep last 1, MANUAL_BY_TOPIC liveliness 2 s (written every 0.5 s).
   With - -time-mode lockstep, a profile X_lockstep (if present) replaces X: stream_lockstep,
   command_lockstep and presence_lockstep are reliable with deeper histories so that no sample
   of a tick is lost. presence_lockstep keeps MANUAL_BY_TOPIC liveliness but with a 10 s lease:
@@ -48,8 +61,20 @@
           <address>127.0.0.1</address>
         </interfaceWhiteList>
       </transport_descriptor>
+      <!-- coop_hosts: the code adds this host's address ($COOP_INTERFACE) to a copy. -->
+      <transport_descriptor>
+        <transport_id>coop_udp_hosts</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
     </transport_descriptors>
 
+    <!-- coop.unicast=shm (read by coop::dds::Participant, shm_unicast.hpp): unicast locators
+         (discovery and data) over shared memory only, UDPv4 on 127.0.0.1 for the discovery
+         multicast. Without it Fast DDS 2.9 sends every sample over both transports and a peer
+         receives it twice (and runs two more UDP receive threads). -->
     <participant profile_name="coop_local">
       <rtps>
         <userTransports>
@@ -63,6 +88,11 @@
             <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
           </discovery_config>
         </builtin>
+        <propertiesPolicy>
+          <properties>
+            <property><name>coop.unicast</name><value>shm</value></property>
+          </properties>
+        </propertiesPolicy>
       </rtps>
     </participant>
 
@@ -89,6 +119,39 @@
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
           <discovery_config>
+            <leaseDuration><sec>3</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <participant profile_name="coop_hosts">
+      <rtps>
+        <userTransports>
+          <transport_id>coop_shm</transport_id>
+          <transport_id>coop_udp_hosts</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>3</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!-- The Fast DDS discovery servers coopctl launch starts (fast-discovery-server -x
+         coop_discovery_server@<this file>; id, address and port from its command line): a 3 s
+         lease, so that the clients notice a server that died within 3 s and announce themselves
+         again to the one that replaces it (with Fast DDS's 20 s a server restarted at once
+         would never hear of the clients that knew its predecessor). -->
+    <participant profile_name="coop_discovery_server">
+      <rtps>
+        <builtin>
+          <discovery_config>
+            <discoveryProtocol>SERVER</discoveryProtocol>
             <leaseDuration><sec>3</sec></leaseDuration>
             <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
           </discovery_config>
@@ -436,6 +499,64 @@
         </liveliness>
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- coopctl launch <-> coopctl host (see the header). -->
+    <data_writer profile_name="host_command">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>2</sec></lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="host_command">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>2</sec></lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC</historyMemoryPolicy>
+    </data_reader>
+    <data_writer profile_name="host_status">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>2</sec></lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="host_status">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>2</sec></lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC</historyMemoryPolicy>
     </data_reader>
   </profiles>
 </dds>

@@ -2,10 +2,13 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <optional>
 
 #include <spdlog/spdlog.h>
 
@@ -50,6 +53,7 @@ AgentContext::AgentContext(std::string name, std::string role, Participant& part
 
 AgentContext::~AgentContext() {
   status_stop_.request();
+  MatchSignal::instance().wake();
   if (thread_.joinable()) {
     thread_.join();
   }
@@ -104,20 +108,58 @@ void AgentContext::publish_status() {
   s.loop_overruns(overruns_.load());
   s.rejected_inputs(rejected_.load());
   s.stale_events(stale_.load());
+  s.writers(matches_.writers);
+  s.readers(matches_.readers);
+  s.matched_readers(matches_.matched_readers);
+  s.matched_writers(matches_.matched_writers);
+  published_matches_ = matches_;
   status_writer_.write(s);
   last_publish_ns_.store(now);
 }
 
 void AgentContext::status_thread() {
-  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-      std::chrono::duration<double>(status_period_s_));
-  auto next = std::chrono::steady_clock::now();
-  while (!status_stop_.wait_until(next)) {
-    next += period;
-    const double since_s =
-        static_cast<double>(runtime::wall_time_ns() - last_publish_ns_.load()) * 1e-9;
-    if (since_s >= 0.5 * status_period_s_) {
-      publish_status();
+  using Clock = std::chrono::steady_clock;
+  const auto period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(status_period_s_));
+  // A change of the matches is published at most every 10 ms (the last one of a burst too).
+  constexpr auto kMatchHoldOff = std::chrono::milliseconds(10);
+  // Counted here only, holding no lock: the match statuses take the endpoints' own mutexes,
+  // which Fast DDS holds while it runs our callbacks (which may publish a status).
+  const auto recount = [this] {
+    const MatchCounts counts = count_matches(participant_);
+    std::lock_guard<std::mutex> lock(status_mutex_);
+    matches_ = counts;
+    return matches_ != published_matches_;
+  };
+  auto next = Clock::now();
+  auto earliest = next;
+  bool pending = true;
+  std::uint64_t seen = 0;
+  auto& signal = MatchSignal::instance();
+  for (;;) {
+    const auto deadline = pending ? std::min(next, earliest) : next;
+    if (signal.wait(&seen, deadline, [this] { return status_stop_.requested(); })) {
+      pending = true;
+    }
+    if (status_stop_.requested()) {
+      return;
+    }
+    const auto now = Clock::now();
+    if (pending && now >= earliest) {
+      pending = false;
+      if (recount()) {
+        publish_status();
+        earliest = now + kMatchHoldOff;
+      }
+    }
+    if (now >= next) {
+      next += period;
+      const double since_s =
+          static_cast<double>(runtime::wall_time_ns() - last_publish_ns_.load()) * 1e-9;
+      if (since_s >= 0.5 * status_period_s_) {
+        recount();
+        publish_status();
+      }
     }
   }
 }
@@ -148,6 +190,10 @@ AgentRunner::AgentRunner(std::string program, std::string role, std::string summ
               &common_.lockstep_timeout_s);
   parser_.add_flag("exit-with-parent", "exit when the parent process exits (used by coopctl)",
                    &common_.exit_with_parent);
+  parser_.add("qos",
+              "endpoint QoS over the XML profiles, e.g. reliability=reliable,depth=8,"
+              "deadline_scale=2,lease_ms=500,transport=udp,preset=NAME (default $COOP_QOS)",
+              &common_.qos);
 }
 
 int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext&)>& body) {
@@ -182,6 +228,28 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
                  program_.c_str());
     return 2;
   }
+  runtime::QosSettings qos;
+  try {
+    if (common_.qos.empty()) {
+      const char* env = std::getenv("COOP_QOS");
+      common_.qos = env != nullptr ? env : "";
+    }
+    qos = runtime::resolve_qos_settings(runtime::parse_qos_settings(common_.qos));
+  } catch (const runtime::QosSettingsError& e) {
+    std::fprintf(stderr, "%s: error: --qos: %s\n", program_.c_str(), e.what());
+    return 2;
+  }
+  if (!qos.transport.empty()) {
+    const std::string from_transport = runtime::transport_profile(qos.transport);
+    if (common_.profile.empty()) {
+      common_.profile = from_transport;
+    } else if (common_.profile != from_transport) {
+      std::fprintf(
+          stderr, "%s: error: --qos transport=%s means profile '%s', but --profile is '%s'\n",
+          program_.c_str(), qos.transport.c_str(), from_transport.c_str(), common_.profile.c_str());
+      return 2;
+    }
+  }
   const std::string name = common_.name.empty() ? default_name_ : common_.name;
   if (name.size() > 31) {
     std::fprintf(stderr, "%s: error: --name '%s' is longer than 31 characters\n", program_.c_str(),
@@ -196,7 +264,9 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
   }
 
   runtime::StopFlag stop;
-  runtime::SignalStopper stopper(stop);  // before any DDS thread exists
+  // Before any DDS thread exists (they inherit the block); armed on this thread once they do,
+  // so SIGINT/SIGTERM need no thread of their own.
+  runtime::SignalStopper stopper(stop, runtime::SignalStopper::Mode::kHandler);
   std::unique_ptr<Participant> participant;
   try {
     participant = std::make_unique<Participant>(
@@ -208,6 +278,15 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
   if (common_.time_mode == "lockstep") {
     participant->set_endpoint_profile_suffix("_lockstep");
   }
+  participant->set_qos_settings(qos);
+  if (!qos.empty()) {
+    spdlog::info("endpoint QoS: {} (--qos {})", runtime::describe_qos_settings(qos), common_.qos);
+    if (common_.time_mode == "lockstep" && qos.reliable == std::optional<bool>(false)) {
+      spdlog::warn(
+          "--qos reliability=best_effort in lockstep: a lost sample holds its tick until "
+          "--lockstep-timeout");
+    }
+  }
   spdlog::info("started: role {}, domain {}, participant id {}, profile '{}', {} time, pid {}",
                role_, common_.domain, participant->participant_id(), participant->profile(),
                common_.time_mode, getpid());
@@ -217,6 +296,7 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
     std::unique_ptr<AgentContext> ctx;
     try {
       ctx = std::make_unique<AgentContext>(name, role_, *participant, stop, common_);
+      stopper.arm_here();
       rc = body(*ctx);
     } catch (const std::exception& e) {
       // One line on stderr, whether set-up or the run failed.

@@ -1,6 +1,13 @@
+#include <atomic>
+#include <cstdlib>
+#include <optional>
+#include <string>
+
 #include <spdlog/spdlog.h>
 
+#include "coop/dds/match_watch.hpp"
 #include "coop/dds/reader.hpp"
+#include "coop/dds/robot_filter.hpp"
 #include "coop/dds/writer.hpp"
 
 namespace coop::dds::detail {
@@ -39,6 +46,70 @@ std::string profile_of(const TopicInfo& info, const std::string& override_profil
   return override_profile.empty() ? std::string(info.qos) : override_profile;
 }
 
+/// The endpoint profiles of periodic data, whose reliability and depth the settings change.
+bool periodic_profile(const std::string& profile) {
+  return profile == "stream" || profile == "command" || profile == "presence";
+}
+
+/// The profiles with a MANUAL_BY_TOPIC liveliness lease the settings change.
+bool leased_profile(const std::string& profile) {
+  return profile == "command" || profile == "presence";
+}
+
+/// The deadline of an endpoint: the table's, changed by the settings, unless the options give
+/// one explicitly.
+double deadline_of(const TopicInfo& info, std::optional<double> option_s,
+                   const runtime::QosSettings& s) {
+  return option_s ? *option_s : runtime::effective_deadline_s(info.deadline_s, s);
+}
+
+/// The settings over a writer's or reader's QoS from its profile (`profile` = the table's or the
+/// options' profile, before the lockstep suffix). Both ends apply the same rules.
+template <class Qos>
+void apply_settings(Qos& qos, const std::string& profile, const runtime::QosSettings& s) {
+  if (periodic_profile(profile)) {
+    if (s.reliable) {
+      qos.reliability().kind =
+          *s.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+    }
+    if (s.depth) {
+      qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+      qos.history().depth = *s.depth;
+      // Fast DDS refuses a depth above max_samples_per_instance; the limits grow with it.
+      auto& limits = qos.resource_limits();
+      if (limits.max_samples_per_instance > 0 && limits.max_samples_per_instance < *s.depth) {
+        limits.max_samples_per_instance = *s.depth;
+      }
+      if (limits.max_samples > 0 && limits.max_instances > 0 &&
+          limits.max_samples < limits.max_instances * *s.depth) {
+        limits.max_samples = limits.max_instances * *s.depth;
+      }
+    }
+  }
+  if (leased_profile(profile) && s.lease_ms) {
+    qos.liveliness().lease_duration = eprosima::fastrtps::Duration_t(*s.lease_ms * 1e-3);
+  }
+}
+
+template <class Qos>
+void log_endpoint(const char* what, const TopicInfo& info, const std::string& profile,
+                  const Qos& qos, const runtime::QosSettings& s) {
+  if (s.empty() || !spdlog::should_log(spdlog::level::debug)) {
+    return;
+  }
+  const auto& d = qos.deadline().period;
+  const auto& l = qos.liveliness().lease_duration;
+  spdlog::debug(
+      "{} {}: profile {} + --qos: {}, keep-last {}, deadline {}, lease {}", info.name, what,
+      profile,
+      qos.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS ? "reliable" : "best effort",
+      qos.history().depth,
+      d == eprosima::fastrtps::c_TimeInfinite ? std::string("none")
+                                              : std::to_string(d.to_ns() / 1000000) + " ms",
+      l == eprosima::fastrtps::c_TimeInfinite ? std::string("none")
+                                              : std::to_string(l.to_ns() / 1000000) + " ms");
+}
+
 }  // namespace
 
 fdds::DataWriterQos writer_qos(Participant& participant, const TopicInfo& info,
@@ -55,11 +126,13 @@ fdds::DataWriterQos writer_qos(Participant& participant, const TopicInfo& info,
     throw DdsError("topic " + std::string(info.name) + ": writer profile '" + profile +
                    "' not found in " + participant.profiles_file());
   }
-  const double deadline = options.deadline_s.value_or(info.deadline_s);
-  qos.deadline().period = to_duration(deadline);
+  const runtime::QosSettings settings = participant.qos_settings();
+  qos.deadline().period = to_duration(deadline_of(info, options.deadline_s, settings));
+  apply_settings(qos, profile, settings);
   if (options.ownership_strength) {
     qos.ownership_strength().value = static_cast<uint32_t>(*options.ownership_strength);
   }
+  log_endpoint("writer", info, profile, qos, settings);
   return qos;
 }
 
@@ -77,14 +150,25 @@ fdds::DataReaderQos reader_qos(Participant& participant, const TopicInfo& info,
     throw DdsError("topic " + std::string(info.name) + ": reader profile '" + profile +
                    "' not found in " + participant.profiles_file());
   }
-  const double deadline = options.deadline_s.value_or(info.deadline_s);
-  qos.deadline().period = to_duration(deadline);
+  const runtime::QosSettings settings = participant.qos_settings();
+  qos.deadline().period = to_duration(deadline_of(info, options.deadline_s, settings));
+  apply_settings(qos, profile, settings);
+  log_endpoint("reader", info, profile, qos, settings);
   return qos;
 }
 
 fdds::DataWriter* create_writer(Participant& participant, fdds::Topic* topic, const TopicInfo& info,
                                 const WriterOptions& options, WriterListener* listener) {
-  const fdds::DataWriterQos qos = writer_qos(participant, info, options);
+  fdds::DataWriterQos qos = writer_qos(participant, info, options);
+  // A writer filters for the readers whose filter class its participant knows, up to this many
+  // readers (Fast DDS's default, 32, is less than a full team of UGVs).
+  register_robot_filter(participant.raw());
+  if (info.keyed) {
+    qos.writer_resource_limits().reader_filters_allocation.maximum = 128;
+  }
+  // Data sharing (Fast DDS's AUTO for bounded types) runs a listener thread per reader; the
+  // shared-memory transport delivers the same samples on the participant's one receive thread.
+  qos.data_sharing().off();
   fdds::DataWriter* writer =
       participant.publisher()->create_datawriter(topic, qos, listener, fdds::StatusMask::all());
   if (writer == nullptr) {
@@ -96,9 +180,26 @@ fdds::DataWriter* create_writer(Participant& participant, fdds::Topic* topic, co
 
 fdds::DataReader* create_reader(Participant& participant, fdds::Topic* topic, const TopicInfo& info,
                                 const ReaderOptions& options, ReaderListenerBase* listener) {
-  const fdds::DataReaderQos qos = reader_qos(participant, info, options);
-  fdds::DataReader* reader =
-      participant.subscriber()->create_datareader(topic, qos, listener, fdds::StatusMask::all());
+  fdds::DataReaderQos qos = reader_qos(participant, info, options);
+  qos.data_sharing().off();  // see create_writer
+  register_robot_filter(participant.raw());
+  fdds::TopicDescription* description = topic;
+  if (options.robot_id) {
+    // One filtered topic per reader (a name no other reader of this participant uses).
+    static std::atomic<unsigned> filtered{0};
+    const std::string name = std::string(info.name) + "/robot_" +
+                             std::to_string(*options.robot_id) + "#" +
+                             std::to_string(filtered.fetch_add(1));
+    description = participant.raw()->create_contentfilteredtopic(
+        name, topic, kRobotFilterExpression, {std::to_string(*options.robot_id)},
+        kRobotFilterClass);
+    if (description == nullptr) {
+      throw DdsError("cannot create the robot " + std::to_string(*options.robot_id) +
+                     " filter on " + std::string(info.name));
+    }
+  }
+  fdds::DataReader* reader = participant.subscriber()->create_datareader(description, qos, listener,
+                                                                         fdds::StatusMask::all());
   if (reader == nullptr) {
     throw DdsError("cannot create a reader on " + std::string(info.name) + " with profile '" +
                    profile_of(info, options.qos_profile) + "'");
@@ -109,6 +210,7 @@ fdds::DataReader* create_reader(Participant& participant, fdds::Topic* topic, co
 void WriterListener::on_publication_matched(fdds::DataWriter*,
                                             const fdds::PublicationMatchedStatus& s) {
   matched_.store(s.current_count);
+  MatchSignal::instance().notify();
   spdlog::debug("{}: writer matched {} reader(s)", topic_, s.current_count);
 }
 
@@ -129,6 +231,7 @@ void WriterListener::on_offered_deadline_missed(fdds::DataWriter*,
 void ReaderListenerBase::on_subscription_matched(fdds::DataReader*,
                                                  const fdds::SubscriptionMatchedStatus& s) {
   matched_.store(s.current_count);
+  MatchSignal::instance().notify();
   spdlog::debug("{}: reader matched {} writer(s)", topic_, s.current_count);
 }
 
@@ -163,3 +266,23 @@ void ReaderListenerBase::on_sample_lost(fdds::DataReader*, const fdds::SampleLos
 }
 
 }  // namespace coop::dds::detail
+
+namespace coop::dds {
+
+runtime::QosSettings default_qos_settings() {
+  const char* env = std::getenv("COOP_QOS");
+  if (env == nullptr || *env == '\0') {
+    return {};
+  }
+  try {
+    return runtime::resolve_qos_settings(runtime::parse_qos_settings(env));
+  } catch (const runtime::QosSettingsError& e) {
+    throw DdsError(std::string("COOP_QOS='") + env + "': " + e.what());
+  }
+}
+
+runtime::QosSettings Participant::qos_settings() const {
+  return qos_settings_ ? *qos_settings_ : default_qos_settings();
+}
+
+}  // namespace coop::dds

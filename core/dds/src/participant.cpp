@@ -1,19 +1,27 @@
 #include "coop/dds/participant.hpp"
 
+#include <arpa/inet.h>
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <cstdlib>
 #include <utility>
 #include <vector>
 
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <spdlog/spdlog.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/log/Log.hpp>
+
+#include "coop/dds/shm_reclaim.hpp"
+#include "coop/dds/shm_unicast.hpp"
 
 #ifndef COOP_SOURCE_PROFILES_FILE
 #error "COOP_SOURCE_PROFILES_FILE must be defined by the build"
@@ -37,8 +45,140 @@ std::string default_profile() {
   return kDefaultProfile;
 }
 
+bool is_ipv4_unicast(const std::string& address) {
+  in_addr addr{};
+  if (::inet_pton(AF_INET, address.c_str(), &addr) != 1) {
+    return false;
+  }
+  const std::uint32_t a = ntohl(addr.s_addr);
+  return a != 0 && (a >> 28) != 0xE && a != 0xFFFFFFFFu;
+}
+
+std::vector<DiscoveryServer> parse_discovery_servers(const std::string& text) {
+  std::vector<DiscoveryServer> servers;
+  std::string compact;
+  for (char c : text) {
+    if (c != ' ' && c != '\t') compact += c;
+  }
+  int id = 0;
+  std::size_t begin = 0;
+  while (begin <= compact.size()) {
+    const std::size_t end = std::min(compact.find(';', begin), compact.size());
+    const std::string entry = compact.substr(begin, end - begin);
+    if (!entry.empty()) {
+      DiscoveryServer server;
+      server.id = id;
+      const std::size_t colon = entry.find(':');
+      server.address = entry.substr(0, colon);
+      if (colon != std::string::npos) {
+        const std::string port = entry.substr(colon + 1);
+        const bool digits =
+            !port.empty() && port.size() <= 5 &&
+            std::all_of(port.begin(), port.end(), [](char c) { return c >= '0' && c <= '9'; });
+        server.port = digits ? std::stoi(port) : -1;
+        if (server.port < 1 || server.port > 65535) {
+          throw DdsError("discovery server '" + entry + "': port must be in 1..65535");
+        }
+      }
+      if (!is_ipv4_unicast(server.address)) {
+        throw DdsError("discovery server '" + entry +
+                       "': not an IPv4 unicast address (ADDR[:PORT], e.g. 10.0.0.1:11811)");
+      }
+      servers.push_back(server);
+    }
+    ++id;
+    begin = end + 1;
+  }
+  if (servers.empty()) {
+    throw DdsError("no discovery server in '" + text + "' (expected ADDR[:PORT];ADDR[:PORT])");
+  }
+  if (id > 8) {
+    throw DdsError("at most 8 discovery servers, not " + std::to_string(id) + " in '" + text + "'");
+  }
+  return servers;
+}
+
+std::string format_discovery_servers(const std::vector<DiscoveryServer>& servers) {
+  std::string out;
+  int next = 0;
+  for (const auto& server : servers) {
+    for (; next < server.id; ++next) out += next == 0 ? "" : ";";
+    out += (next == 0 ? "" : ";") + server.address + ":" + std::to_string(server.port);
+    next = server.id + 1;
+  }
+  return out;
+}
+
+namespace {
+
+/// Set once a participant of this process runs on the coop_hosts profile.
+std::atomic<bool> g_hosts_mode{false};
+
+/// The coop_hosts profile's per-host part: discovery CLIENT of every server of
+/// $COOP_DISCOVERY_SERVERS, and each UDPv4 transport of the profile restricted to 127.0.0.1 plus
+/// $COOP_INTERFACE (copies: the descriptors belong to the XML profile). Shared memory and the
+/// rest of the profile are kept as the XML says.
+void apply_hosts_profile(fdds::DomainParticipantQos& qos, const std::string& profile) {
+  namespace rtps = eprosima::fastrtps::rtps;
+  const char* servers_env = std::getenv(kDiscoveryServersEnv);
+  const char* interface_env = std::getenv(kInterfaceEnv);
+  if (servers_env == nullptr || *servers_env == '\0') {
+    throw DdsError("participant profile '" + profile + "' needs the discovery servers in $" +
+                   kDiscoveryServersEnv + " (ADDR:PORT;ADDR:PORT)");
+  }
+  if (interface_env == nullptr || !is_ipv4_unicast(interface_env)) {
+    throw DdsError("participant profile '" + profile + "' needs this host's IPv4 address in $" +
+                   kInterfaceEnv +
+                   (interface_env == nullptr
+                        ? std::string(" (unset)")
+                        : " (not an IPv4 unicast address: '" + std::string(interface_env) + "')"));
+  }
+  const std::string address = interface_env;
+  const auto servers = parse_discovery_servers(servers_env);
+  bool udp = false;
+  for (auto& transport : qos.transport().user_transports) {
+    const auto* descriptor =
+        dynamic_cast<const eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(transport.get());
+    if (descriptor == nullptr) {
+      continue;
+    }
+    auto copy = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(*descriptor);
+    copy->interfaceWhiteList = {"127.0.0.1"};
+    if (address != "127.0.0.1") {
+      copy->interfaceWhiteList.push_back(address);
+    }
+    transport = copy;
+    udp = true;
+  }
+  if (!udp) {
+    throw DdsError("participant profile '" + profile +
+                   "' has no UDPv4 transport: the discovery servers cannot be reached");
+  }
+  auto& discovery = qos.wire_protocol().builtin.discovery_config;
+  discovery.discoveryProtocol = rtps::DiscoveryProtocol_t::CLIENT;
+  discovery.m_DiscoveryServers.clear();
+  for (const auto& server : servers) {
+    rtps::RemoteServerAttributes remote;
+    if (!rtps::get_server_client_default_guidPrefix(server.id, remote.guidPrefix)) {
+      throw DdsError("no default GUID prefix for discovery server id " + std::to_string(server.id));
+    }
+    rtps::Locator_t locator;
+    locator.kind = LOCATOR_KIND_UDPv4;
+    rtps::IPLocator::setIPv4(locator, server.address);
+    locator.port = static_cast<std::uint32_t>(server.port);
+    remote.metatrafficUnicastLocatorList.push_back(locator);
+    discovery.m_DiscoveryServers.push_back(remote);
+  }
+  g_hosts_mode.store(true);
+  spdlog::debug("participant profile '{}': discovery client of {}, UDPv4 on 127.0.0.1 and {}",
+                profile, format_discovery_servers(servers), address);
+}
+
+}  // namespace
+
 int claim_participant_id(int domain, const std::string& shm_dir, int* lock_fd) {
   *lock_fd = -1;
+  const bool reuse_dead_ports = shm_reclaim_enabled();  // see shm_reclaim.hpp
   // Fast DDS's default port mapping: PB 7400, DG 250, PG 2, unicast offsets d1 = 10 (discovery)
   // and d3 = 11 (user data). Ids above 119 would run into the next domain's ports.
   constexpr int kMaxId = 119;
@@ -64,9 +204,12 @@ int claim_participant_id(int domain, const std::string& shm_dir, int* lock_fd) {
   std::sort(order.begin(), order.end());
   const int base = 7400 + 250 * domain;
   for (const auto& [used, id] : order) {
-    if (exists(shm_dir + "/fastrtps_port" + std::to_string(base + 10 + 2 * id)) ||
-        exists(shm_dir + "/fastrtps_port" + std::to_string(base + 11 + 2 * id))) {
-      continue;  // ports in use by another participant, or left behind by a killed one
+    const auto taken = [&](int port) {
+      return reuse_dead_ports ? !shm_port_free(shm_dir, port)
+                              : exists(shm_dir + "/fastrtps_port" + std::to_string(port));
+    };
+    if (taken(base + 10 + 2 * id) || taken(base + 11 + 2 * id)) {
+      continue;  // ports held by a live participant (or, without reuse, left by a dead one)
     }
     const std::string path = lock_path(id);
     const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
@@ -82,10 +225,10 @@ int claim_participant_id(int domain, const std::string& shm_dir, int* lock_fd) {
     *lock_fd = fd;
     return id;
   }
-  spdlog::warn(
-      "no free participant id on domain {} (stale shared-memory ports? try 'fastdds shm "
-      "clean'): leaving the choice to Fast DDS",
-      domain);
+  spdlog::warn("no free participant id on domain {} ({}): leaving the choice to Fast DDS", domain,
+               reuse_dead_ports ? "all 120 held by live participants"
+                                : "held, or their ports left by dead processes while "
+                                  "COOP_SHM_RECLAIM=0; try 'fastdds shm clean'");
   return -1;
 }
 
@@ -124,6 +267,13 @@ Participant::Participant(const ParticipantOptions& options)
         "participant profile '{}' enables Fast DDS's builtin transports: traffic may "
         "leave this machine",
         profile_);
+  }
+  if (profile_ == kHostsProfile) {
+    apply_hosts_profile(qos, profile_);
+  }
+  if (apply_unicast_property(qos, profile_)) {
+    spdlog::debug("profile '{}': unicast over shared memory only ({}=shm)", profile_,
+                  kUnicastProperty);
   }
   if (!name_.empty()) {
     qos.name(name_);
@@ -208,6 +358,16 @@ class SpdlogConsumer : public eprosima::fastdds::dds::LogConsumer {
       if (entry.message.find(benign) != std::string::npos) {
         level = spdlog::level::debug;
       }
+    }
+    // coop_hosts: Fast DDS sends every datagram through each whitelisted interface's socket; the
+    // one bound to 127.0.0.1 cannot reach another host (EINVAL) while the host address's does.
+    // Both discovery servers announce every endpoint, so the second announcement of a reader is
+    // an update of a known one.
+    if (g_hosts_mode.load() &&
+        ((entry.message == "Invalid argument" && entry.context.category != nullptr &&
+          std::string(entry.context.category) == "RTPS_MSG_OUT") ||
+         entry.message.find("Attempting to add existing") != std::string::npos)) {
+      level = spdlog::level::trace;
     }
     spdlog::log(level, "[fastdds {}] {}", entry.context.category ? entry.context.category : "",
                 entry.message);

@@ -3,7 +3,12 @@
 #include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/text_format.h>
 
+#include <arpa/inet.h>
+
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -76,6 +81,80 @@ class Locator {
 };
 
 using Path = std::vector<std::pair<std::string, int>>;
+
+/// Fields 22-23: the hosts of a team spread over several machines and the placement of its
+/// processes. Which patterns match which process is checked by coopctl against the plan.
+template <class Check>
+void validate_hosts(const Scenario& s, const Check& check) {
+  std::set<std::string> names;
+  std::set<std::string> addresses;
+  int servers = 0;
+  for (int i = 0; i < s.hosts_size(); ++i) {
+    const Host& h = s.hosts(i);
+    const bool name_ok =
+        !h.name().empty() && h.name().size() <= 31 &&
+        std::all_of(h.name().begin(), h.name().end(), [](char c) {
+          return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-';
+        });
+    check(name_ok, {{"hosts", i}, {"name", -1}},
+          "must be 1-31 characters among A-Z a-z 0-9 _ - (it names the host's coopctl host)");
+    check(names.insert(h.name()).second, {{"hosts", i}, {"name", -1}},
+          "duplicate host name '" + h.name() + "'");
+    in_addr addr{};
+    const bool parsed = ::inet_pton(AF_INET, h.address().c_str(), &addr) == 1;
+    const std::uint32_t a = ntohl(addr.s_addr);
+    check(parsed, {{"hosts", i}, {"address", -1}},
+          "'" + h.address() + "' is not an IPv4 address (dotted quad)");
+    check(a != 0 && (a >> 28) != 0xE && a != 0xFFFFFFFFu, {{"hosts", i}, {"address", -1}},
+          "must be a unicast address (not 0.0.0.0, multicast or broadcast)");
+    check(addresses.insert(h.address()).second, {{"hosts", i}, {"address", -1}},
+          "two hosts have the address " + h.address());
+    check(h.discovery_server_port() <= 65535, {{"hosts", i}, {"discovery_server_port", -1}},
+          "must be a UDP port (1..65535; 0 = no discovery server on this host)");
+    servers += h.discovery_server_port() > 0 ? 1 : 0;
+    check(servers <= 8, {{"hosts", i}, {"discovery_server_port", -1}},
+          "at most 8 discovery servers");
+  }
+  std::string known;
+  for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+  for (int i = 0; i < s.placement_size(); ++i) {
+    const Placement& p = s.placement(i);
+    check(!p.process().empty(), {{"placement", i}, {"process", -1}},
+          "must be a process name or glob (ugv_*, sim)");
+    check(!s.hosts().empty(), {{"placement", i}, {"host", -1}},
+          "the scenario lists no hosts (add hosts { name address })");
+    check(names.count(p.host()) == 1, {{"placement", i}, {"host", -1}},
+          "unknown host '" + p.host() + "' (hosts: " + known + ")");
+  }
+}
+
+/// Field 21: the endpoint QoS settings, checked by the same rules as the agents' --qos.
+template <class Check>
+void validate_qos(const Scenario& s, const Check& check) {
+  if (!s.has_qos()) {
+    return;
+  }
+  const QosSettings& q = s.qos();
+  check(QosSettings::Reliability_IsValid(q.reliability()), {{"qos", -1}, {"reliability", -1}},
+        "must be BEST_EFFORT or RELIABLE");
+  check(QosSettings::Transport_IsValid(q.transport()), {{"qos", -1}, {"transport", -1}},
+        "must be SHM_UDP, UDP or SHM");
+  try {
+    runtime::validate_qos_settings(qos_settings(s));
+  } catch (const runtime::QosSettingsError& e) {
+    // "key: problem", the key being the field's name
+    const std::string what = e.what();
+    const std::size_t colon = what.find(": ");
+    check(false, {{"qos", -1}, {what.substr(0, colon), -1}},
+          colon == std::string::npos ? what : what.substr(colon + 2));
+  }
+  const std::string transport = participant_profile(s);
+  check(q.transport() == QosSettings::TRANSPORT_UNSPECIFIED || s.qos_profile().empty() ||
+            transport == s.qos_profile(),
+        {{"qos", -1}, {"transport", -1}},
+        "runs on participant profile '" + transport + "', but qos_profile says '" +
+            s.qos_profile() + "' (set one of them)");
+}
 
 void validate(const Scenario& s, const Locator& at) {
   const auto finite = [](double v) { return std::isfinite(v); };
@@ -183,6 +262,8 @@ void validate(const Scenario& s, const Locator& at) {
     check(finite(c.restart_after_s()) && c.restart_after_s() >= 0.0, field("restart_after_s"),
           "must be >= 0");
   }
+  validate_hosts(s, check);
+  validate_qos(s, check);
   if (s.has_mission()) {
     const Mission& m = s.mission();
     check(finite(m.gamma_star()) && m.gamma_star() > 0.0, {{"mission", -1}, {"gamma_star", -1}},
@@ -199,6 +280,43 @@ void validate(const Scenario& s, const Locator& at) {
 }
 
 }  // namespace
+
+runtime::QosSettings qos_settings(const Scenario& s) {
+  runtime::QosSettings out;
+  const QosSettings& q = s.qos();
+  out.preset = q.preset();
+  if (q.reliability() == QosSettings::BEST_EFFORT) out.reliable = false;
+  if (q.reliability() == QosSettings::RELIABLE) out.reliable = true;
+  if (q.has_depth()) out.depth = static_cast<int>(std::min<std::uint32_t>(q.depth(), 1u << 30));
+  if (q.has_deadline_scale()) out.deadline_scale = q.deadline_scale();
+  if (q.has_deadline_ms()) out.deadline_ms = q.deadline_ms();
+  if (q.has_lease_ms()) out.lease_ms = q.lease_ms();
+  switch (q.transport()) {
+    case QosSettings::SHM_UDP:
+      out.transport = "shm_udp";
+      break;
+    case QosSettings::UDP:
+      out.transport = "udp";
+      break;
+    case QosSettings::SHM:
+      out.transport = "shm";
+      break;
+    default:
+      break;
+  }
+  return out;
+}
+
+std::string participant_profile(const Scenario& s) {
+  runtime::QosSettings q = qos_settings(s);
+  try {
+    q = runtime::resolve_qos_settings(q);  // a preset may name the transport
+  } catch (const runtime::QosSettingsError&) {
+    // an unknown preset: validation reports it
+  }
+  const std::string from_transport = runtime::transport_profile(q.transport);
+  return from_transport.empty() ? s.qos_profile() : from_transport;
+}
 
 Scenario parse_scenario(const std::string& text, const std::string& origin) {
   Scenario s;

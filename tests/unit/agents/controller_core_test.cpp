@@ -113,6 +113,34 @@ TEST(ControllerCore, StaleGainFallsBackToSchemeOne) {
   EXPECT_DOUBLE_EQ(*r->w_G_broadcast, 3.0);
 }
 
+// Lockstep: whether the weighting agent's w_G of the current tick reached the controller before
+// its step is a race, so the step uses the newest w_G of an earlier tick; in realtime the newest.
+TEST(ControllerCore, LockstepStepUsesTheGainOfAnEarlierTickWhateverArrivedFirst) {
+  for (const bool lockstep : {false, true}) {
+    ControllerCoreConfig c;
+    c.team_ids = {1, 2, 3, 4};
+    c.gain_from_earlier_ticks = lockstep;
+    ControllerCore core(c, make_task_controller("multitask", c.control),
+                        mission(control::Scheme::kScheme2Adaptive));
+    feed_oa(core, 1.0, {1, 2, 3, 4});
+    ASSERT_TRUE(core.on_gain({0.99, 0, 2.0}));  // the previous tick's
+    ASSERT_TRUE(core.on_gain({1.0, 0, 7.0}));   // this tick's, already here
+    EXPECT_TRUE(core.on_gain({0.98, 0, 9.0})) << "valid, but older: it changes nothing";
+    core.on_estimate(square_estimate(1.0));
+    const CycleResult* r = core.cycle(1.0);
+    ASSERT_NE(r, nullptr);
+    ASSERT_TRUE(r->w_G_broadcast.has_value());
+    EXPECT_DOUBLE_EQ(*r->w_G_broadcast, lockstep ? 2.0 : 7.0) << "lockstep " << lockstep;
+    // At the next tick the sample stamped 1.0 is an earlier tick's: both modes use it.
+    feed_oa(core, 1.01, {1, 2, 3, 4});
+    core.on_estimate(square_estimate(1.01));
+    r = core.cycle(1.01);
+    ASSERT_NE(r, nullptr);
+    ASSERT_TRUE(r->w_G_broadcast.has_value());
+    EXPECT_DOUBLE_EQ(*r->w_G_broadcast, 7.0) << "lockstep " << lockstep;
+  }
+}
+
 TEST(ControllerCore, SchemeSwitchMovesEffortBetweenUavAndUgvs) {
   ControllerCore core = make(control::Scheme::kScheme1);
   feed_oa(core, 1.0, {1, 2, 3, 4});
@@ -297,6 +325,56 @@ TEST(ControllerCore, UnknownKindNamesTheKnownOnes) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("multitask, uav_hold"), std::string::npos) << e.what();
   }
+}
+
+TEST(ControllerCore, InputsStampedFarPastTheLatestCycleAreRefused) {
+  ControllerCore core = make(control::Scheme::kScheme2Adaptive);
+  feed_oa(core, 1.0, {1, 2, 3, 4});
+  ASSERT_TRUE(core.on_estimate(square_estimate(1.0)));
+  ASSERT_NE(core.cycle(1.0), nullptr);
+  EXPECT_FALSE(core.on_estimate(square_estimate(1e6)));
+  EXPECT_FALSE(core.on_oa({1, 1e6, 0, {0.5, 0.0}}));
+  EXPECT_FALSE(core.on_gain({1e6, 0, 5.0}));
+  EXPECT_EQ(core.rejected(), 3u);
+  EXPECT_EQ(core.cycle(1.01), nullptr) << "no new estimate was stored";
+  EXPECT_TRUE(core.on_estimate(square_estimate(1.02))) << "not latched";
+}
+
+TEST(ControllerCore, ACorruptedUgvEntryRefusesTheWholeEstimate) {
+  ControllerCore core = make(control::Scheme::kScheme2);
+  feed_oa(core, 1.0, {1, 2, 3, 4});
+  ASSERT_TRUE(core.on_estimate(square_estimate(1.0)));
+  ASSERT_EQ(core.cycle(1.0)->active.size(), 4u);
+  EstimateInput bad = square_estimate(1.01);
+  bad.ugvs[2].position_c_m.x() = std::nan("");
+  EXPECT_FALSE(core.on_estimate(bad));
+  EXPECT_EQ(core.cycle(1.01), nullptr) << "the previous estimate stays; no cycle over N - 1";
+  EXPECT_EQ(core.estimates_stored(), 1u);
+}
+
+TEST(ControllerCore, AnEstimateOfOnlyUnknownRobotsIsRefused) {
+  ControllerCore core = make(control::Scheme::kScheme2);
+  EstimateInput e = square_estimate(1.0);
+  e.ugvs.resize(1);
+  e.ugvs[0].id = 99;
+  EXPECT_FALSE(core.on_estimate(e));
+  EXPECT_EQ(core.unknown_ids().count(99), 1u);
+  EXPECT_EQ(core.cycle(1.0), nullptr) << "nothing stored";
+}
+
+TEST(ControllerCore, AbsurdButFiniteMissionsAndGainsAreRefused) {
+  ControllerCore core = make(control::Scheme::kScheme2);
+  control::Mission m = mission(control::Scheme::kScheme2);
+  m.k_p_1_s.x() = 1e300;
+  std::string why;
+  EXPECT_FALSE(core.set_mission(m, &why));
+  EXPECT_NE(why.find("mission.k_p_1_s"), std::string::npos) << why;
+  m = mission(control::Scheme::kScheme2);
+  m.formation_radius_m = 1e9;
+  EXPECT_FALSE(core.set_mission(m, &why));
+  EXPECT_FALSE(core.on_gain({1.0, 0, 1e12}));
+  EXPECT_EQ(core.rejected(), 3u);
+  EXPECT_EQ(core.mission().k_p_1_s.x(), 1.0);
 }
 
 }  // namespace

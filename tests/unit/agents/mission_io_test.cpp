@@ -62,5 +62,26 @@ TEST(MissionIo, IdlRoundTripKeepsEveryField) {
   EXPECT_EQ(back.k_oa_s_m, m.k_oa_s_m);
 }
 
+TEST(RevisionGate, ARevisionSeenButNotAcceptedDoesNotShutOutLowerOnes) {
+  // A receiver that refuses a mission does not accept() its revision.
+  RevisionGate g;
+  g.accept(1);
+  EXPECT_TRUE(g.is_newer(1000));  // refused: not accepted
+  EXPECT_TRUE(g.is_newer(2));
+  g.accept(2);
+  EXPECT_FALSE(g.is_newer(2));
+  EXPECT_EQ(g.last(), 2u);
+}
+
+TEST(MissionIo, AnUnknownSchemeStaysUnknownSoTheMissionIsRefused) {
+  coop::MissionSettings msg;
+  control::Mission defaults;
+  mission_to_idl(defaults, msg);
+  msg.scheme(static_cast<coop::Scheme>(7));
+  const control::Mission m = mission_from_idl(msg);
+  ASSERT_TRUE(control::check_mission(m).has_value());
+  EXPECT_STREQ(control::check_mission(m)->parameter, "mission.scheme");
+}
+
 }  // namespace
 }  // namespace coop::controller

@@ -63,6 +63,35 @@ TEST(Campaign, LocalizerLossIsASafeHoldAndContinuationsAreNotFaults) {
   EXPECT_NEAR(c.faults[0].recovery_s, 2.0, 1e-9);
 }
 
+TEST(Campaign, ALockstepRestartWithinTheStallIsDetectedByTheSimulator) {
+  // Lockstep: the world waits for the killed agent, so no sim time passes and the task status
+  // never shows the loss; the simulator reports the new process that acknowledges the ticks.
+  const RunSeries run = series([](double, TaskSample&) {});
+  const auto c = judge_campaign(
+      run,
+      {{5.0, "fault", "ugv_2", "SIGKILL to pid 1"},
+       {5.0, "lockstep", "ugv_2", "replaced: a new process acknowledges its ticks (StepDone 0)"},
+       {9.0, "fault", "localizer", "SIGKILL to pid 2"},
+       {9.0, "lockstep", "localizer", "is back: acknowledged tick 900, waited for again"}},
+      {});
+  ASSERT_EQ(c.faults.size(), 2u);
+  EXPECT_TRUE(c.faults[0].detected);
+  EXPECT_NEAR(c.faults[0].detection_s, 0.0, 1e-12);
+  EXPECT_TRUE(c.faults[0].recovered);
+  EXPECT_NE(c.faults[0].detection_rule.find("lockstep"), std::string::npos);
+  EXPECT_FALSE(c.faults[1].detected) << "rejoining is not a detection";
+}
+
+TEST(Campaign, ALockstepDropCountsOnlyForItsTarget) {
+  const RunSeries run = series([](double, TaskSample&) {});
+  const auto c = judge_campaign(run,
+                                {{5.0, "fault", "uav", "SIGSTOP to pid 1"},
+                                 {5.0, "lockstep", "ugv_1", "dropped: no StepDone for tick 500"}},
+                                {});
+  ASSERT_EQ(c.faults.size(), 1u);
+  EXPECT_FALSE(c.faults[0].detected);
+}
+
 TEST(Campaign, CollisionsCountContactOnsets) {
   RunSeries run = series([](double, TaskSample&) {});
   run.truth.clear();

@@ -282,6 +282,34 @@ TEST(Report, TableAndJsonNameEveryTopicAndTheChain) {
   EXPECT_EQ(json_number(NAN), "null");
 }
 
+TEST(Collector, FirstDerivedSampleOfEachOriginPerKey) {
+  Collector c;
+  // A 100 Hz writer re-sends a command derived from camera frame 7 three times per robot, then
+  // acts on frame 8: only the first sample per (origin, robot) counts in e2e_first_us.
+  const auto derived = [](const std::string& key, std::uint64_t seq, std::uint64_t frame,
+                          std::int64_t origin_ns, std::int64_t received_ns) {
+    SampleStamp s = stamp("ugv", key, seq, received_ns - 100, received_ns);
+    s.origin_sender = "sim";
+    s.origin_seq = frame;
+    s.origin_ns = origin_ns;
+    return s;
+  };
+  std::uint64_t seq = 0;
+  for (const std::string key : {"1", "2"}) {
+    for (int k = 0; k < 3; ++k) {
+      c.add("coop/ugv/wheel_cmd", derived(key, ++seq, 7, 1'000'000, 2'000'000 + k * 10'000'000));
+    }
+    c.add("coop/ugv/wheel_cmd", derived(key, ++seq, 8, 33'000'000, 33'500'000));
+  }
+  const TopicFigures* f = c.report().find("coop/ugv/wheel_cmd");
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(f->derived, 8U);
+  EXPECT_EQ(f->e2e_first_us.count, 4U);           // frames 7 and 8, robots 1 and 2
+  EXPECT_DOUBLE_EQ(f->e2e_first_us.max, 1000.0);  // the first re-send of frame 7 after 1 ms
+  EXPECT_DOUBLE_EQ(f->e2e_first_us.min, 500.0);
+  EXPECT_DOUBLE_EQ(f->e2e_us.max, 21000.0);  // the re-sends are in the plain end to end
+}
+
 }  // namespace
 }  // namespace coop::coopctl::latency
 

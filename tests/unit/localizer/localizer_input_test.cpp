@@ -203,5 +203,16 @@ TEST(LocalizerInput, HeightAboveTheFeaturePlaneIsRequired) {
   EXPECT_EQ(loc.counters().points_unusable, 1u);
 }
 
+TEST(LocalizerInput, OdometryStampedFarPastTheUavSamplesIsRefused) {
+  // Accepted, such a sample would make every honest sample of that robot out of order.
+  Localizer loc(team());
+  EXPECT_EQ(loc.on_odometry(odometry(3, 50.0)), InputResult::kAccepted)
+      << "no UAV sample yet: nothing to compare with";
+  hover(loc, 10.0);
+  EXPECT_EQ(loc.on_odometry(odometry(7, 1e6)), InputResult::kOutOfRange);
+  EXPECT_EQ(loc.on_odometry(odometry(7, 10.5)), InputResult::kAccepted);
+  EXPECT_EQ(loc.on_odometry(odometry(7, 10.6)), InputResult::kAccepted) << "not latched";
+}
+
 }  // namespace
 }  // namespace coop::localizer

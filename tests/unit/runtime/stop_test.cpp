@@ -35,5 +35,28 @@ TEST(SignalStopper, SigtermRaisesTheFlag) {
   EXPECT_EQ(stopper.received_signal(), SIGTERM);
 }
 
+TEST(SignalStopper, HandlerModeDeliversOnlyOnceArmed) {
+  StopFlag f;
+  SignalStopper stopper(f, SignalStopper::Mode::kHandler);
+  pthread_kill(pthread_self(), SIGTERM);  // blocked: pending, nothing happens yet
+  EXPECT_FALSE(f.wait_until(std::chrono::steady_clock::now() + 20ms));
+  EXPECT_EQ(stopper.received_signal(), 0);
+  stopper.arm_here();  // unblocked here: the pending signal runs the handler
+  EXPECT_TRUE(f.wait_until(std::chrono::steady_clock::now() + 5s));
+  EXPECT_EQ(stopper.received_signal(), SIGTERM);
+}
+
+TEST(SignalStopper, HandlerWakesAWaiterOnAnotherThread) {
+  StopFlag f;
+  SignalStopper stopper(f, SignalStopper::Mode::kHandler);
+  // Started after the constructor: it inherits the block, so the signal goes to this thread.
+  std::thread waiter([&] { f.wait(); });
+  stopper.arm_here();
+  kill(getpid(), SIGINT);
+  waiter.join();
+  EXPECT_TRUE(f.requested());
+  EXPECT_EQ(stopper.received_signal(), SIGINT);
+}
+
 }  // namespace
 }  // namespace coop::runtime

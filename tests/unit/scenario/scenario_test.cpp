@@ -1,4 +1,5 @@
 #include "coop/scenario/scenario.hpp"
+#include "parse_error.hpp"
 
 #include <gtest/gtest.h>
 
@@ -13,14 +14,7 @@ obstacles { center_m { x: 2.26 y: 0.25 } radius_m: 0.2 }
 mission { gamma_star: 0.0625 k_p { x: 1 y: 1 z: 1 } k_s: 1 scheme: SCHEME_2_ADAPTIVE }
 )";
 
-std::string error_of(const std::string& text) {
-  try {
-    parse_scenario(text, "scn.txtpb");
-  } catch (const ScenarioError& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 TEST(Scenario, ParsesAValidFile) {
   const Scenario s = parse_scenario(kGood, "scn.txtpb");

@@ -314,5 +314,20 @@ TEST(AutopilotModes, StaleVelocitySensorHoldsAttitudeAndThrust) {
   EXPECT_GE(ap.stale_events(), 1u);
 }
 
+TEST(AutopilotInputs, CommandStampedFarPastTheLatestStepIsRefused) {
+  // Accepted, it would stay fresh that long and shut out every honest command stamped before it.
+  const AutopilotConfig config;
+  CommandGate gate(config.limits, config.timeouts, config.bounds);
+  VelocityCommand c;
+  c.stamp_s = 1e6;
+  EXPECT_EQ(gate.set(c), InputResult::kAccepted) << "no step yet: nothing to compare with";
+  CommandGate stepped(config.limits, config.timeouts, config.bounds);
+  stepped.update(5.0);
+  EXPECT_EQ(stepped.set(c), InputResult::kOutOfRange);
+  c.stamp_s = 5.5;
+  EXPECT_EQ(stepped.set(c), InputResult::kAccepted);
+  EXPECT_TRUE(stepped.update(5.6)) << "the honest command is applied";
+}
+
 }  // namespace
 }  // namespace coop::uav

@@ -290,5 +290,19 @@ TEST(DriverOdometry, CovarianceGrowsWithTravel) {
   EXPECT_GT(P.determinant(), -1e-30);
 }
 
+TEST(DriverInputs, CommandStampedFarPastTheLatestStepIsRefused) {
+  // Accepted, it would stay fresh that long and shut out every honest command stamped before it.
+  Driver d(config_for(1));
+  d.step(5.0);
+  VelocityCommand c;
+  c.robot_id = 1;
+  c.velocity_m_s = Eigen::Vector2d(0.1, 0.0);
+  c.stamp_s = 5.0 + 1e6;
+  EXPECT_EQ(d.set_command(c), InputResult::kOutOfRange);
+  c.stamp_s = 5.5;
+  EXPECT_EQ(d.set_command(c), InputResult::kAccepted) << "within the lead, and not latched";
+  EXPECT_EQ(d.rejected().command, 1u);
+}
+
 }  // namespace
 }  // namespace coop::ugv

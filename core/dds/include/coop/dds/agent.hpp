@@ -11,6 +11,7 @@
 #include <string>
 #include <thread>
 
+#include "coop/dds/match_watch.hpp"
 #include "coop/dds/participant.hpp"
 #include "coop/dds/writer.hpp"
 #include "coop/runtime/options.hpp"
@@ -30,6 +31,9 @@ struct CommonOptions {
   std::string time_mode = "realtime";  ///< realtime | lockstep (see step_driver.hpp)
   std::string lockstep_after;          ///< comma-separated agents whose tick output we consume
   double lockstep_timeout_s = 2.0;     ///< longest wait for one tick's inputs
+  /// Endpoint QoS settings over the XML profiles (coop/runtime/qos_settings.hpp text form);
+  /// default $COOP_QOS. Its transport chooses the participant profile when --profile is not given.
+  std::string qos;
 };
 
 /// Handed to an agent's body: identity, participant, stop flag, status reporting and the loop.
@@ -90,6 +94,8 @@ class AgentContext {
   std::atomic<double> sim_time_s_{0.0};
   std::atomic<std::int64_t> last_publish_ns_{0};
   std::int64_t start_ns_;
+  MatchCounts matches_;            ///< counted by the status thread (status_mutex_)
+  MatchCounts published_matches_;  ///< in the last status sample (status_mutex_)
   runtime::StopFlag status_stop_;
   std::thread thread_;
 };

@@ -5,8 +5,10 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -15,6 +17,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include "coop/dds/topics.hpp"
+#include "coop/runtime/qos_settings.hpp"
 
 namespace coop::dds {
 
@@ -29,10 +32,43 @@ class DdsError : public std::runtime_error {
 /// The default participant profile: shared memory + UDPv4 on 127.0.0.1, builtin transports off.
 inline constexpr const char* kDefaultProfile = "coop_local";
 
+/// The participant profile of a team spread over several hosts (README "Several hosts"): a
+/// discovery CLIENT of the Fast DDS discovery servers in $COOP_DISCOVERY_SERVERS, UDPv4 restricted
+/// to 127.0.0.1 and this host's address $COOP_INTERFACE, shared memory for peers on this host,
+/// builtin transports off. The XML profile holds everything else; the two addresses are added
+/// in code (they differ per host).
+inline constexpr const char* kHostsProfile = "coop_hosts";
+/// Environment of the coop_hosts profile: "ADDR:PORT;ADDR:PORT" (entry k = server id k, as in
+/// Fast DDS's ROS_DISCOVERY_SERVER; an empty entry skips an id) and this host's IPv4 address.
+inline constexpr const char* kDiscoveryServersEnv = "COOP_DISCOVERY_SERVERS";
+inline constexpr const char* kInterfaceEnv = "COOP_INTERFACE";
+/// Default port of a discovery server (`fastdds discovery`'s).
+inline constexpr int kDefaultDiscoveryPort = 11811;
+
+/// One Fast DDS discovery server: id (its GUID prefix 44.53.<id>.5f.45.50.52.4f.53.49.4d.41, as
+/// `fastdds discovery -i ID` uses), IPv4 address and UDP port.
+struct DiscoveryServer {
+  int id = 0;
+  std::string address;
+  int port = kDefaultDiscoveryPort;
+};
+
+/// Parses "ADDR[:PORT];ADDR[:PORT]..." (spaces ignored, port default 11811). Throws DdsError
+/// naming the bad entry: not an IPv4 address, port outside 1..65535, no server at all, more than
+/// 8 entries (Fast DDS's default server prefixes are defined for ids below 256; 8 is plenty).
+std::vector<DiscoveryServer> parse_discovery_servers(const std::string& text);
+/// The same list written back ("10.0.0.1:11811;10.0.0.2:11811"), empty ids as empty entries.
+std::string format_discovery_servers(const std::vector<DiscoveryServer>& servers);
+/// True for a dotted-quad IPv4 unicast address (not 0.0.0.0, multicast or broadcast).
+bool is_ipv4_unicast(const std::string& address);
+
 /// The profiles file: $COOP_PROFILES_FILE if set, else the one shipped in the source tree.
 std::string default_profiles_file();
 /// The participant profile: $COOP_PROFILE if set, else kDefaultProfile.
 std::string default_profile();
+/// The endpoint QoS settings of participants that were given none: $COOP_QOS parsed and resolved
+/// (empty when unset). Throws DdsError naming COOP_QOS when it does not parse.
+runtime::QosSettings default_qos_settings();
 
 struct ParticipantOptions {
   int domain = 0;
@@ -74,6 +110,16 @@ class Participant {
   void set_endpoint_profile_suffix(std::string suffix) { endpoint_suffix_ = std::move(suffix); }
   const std::string& endpoint_profile_suffix() const { return endpoint_suffix_; }
 
+  /// QoS settings applied over the endpoint profiles by every Writer/Reader created after this
+  /// call (coop/runtime/qos_settings.hpp; the preset is expanded here; throws
+  /// runtime::QosSettingsError for an invalid one). Every process of a team must use the same.
+  /// Until set, the endpoints use default_qos_settings() ($COOP_QOS).
+  void set_qos_settings(const runtime::QosSettings& settings) {
+    qos_settings_ = runtime::resolve_qos_settings(settings);
+  }
+  /// The settings in force: set_qos_settings's, else default_qos_settings().
+  runtime::QosSettings qos_settings() const;
+
  private:
   eprosima::fastdds::dds::Topic* topic_impl(const TopicInfo& info,
                                             eprosima::fastdds::dds::TopicDataType* (*make_type)());
@@ -86,6 +132,7 @@ class Participant {
   int participant_id_ = -1;
   int id_lock_fd_ = -1;
   std::string endpoint_suffix_;
+  std::optional<runtime::QosSettings> qos_settings_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
@@ -94,17 +141,22 @@ class Participant {
 };
 
 /// A participant id (which fixes the participant's unicast ports and shared-memory port
-/// names) that no live coop process on this machine holds and that no earlier process left
-/// shared-memory ports for. Fast DDS alone hands a restarted process the ports of the process it
-/// replaces; peers that had marked those shared-memory ports dead then may never deliver to it
-/// again (seen with Fast DDS 2.9 after kill -9). The claim is an flock on
+/// names) that no live process on this machine holds. Fast DDS alone hands a restarted process
+/// the lowest free id, i.e. the ports of the process it has just replaced, before the peers
+/// noticed that death; peers that had marked those shared-memory ports dead then may never
+/// deliver to it again (seen with Fast DDS 2.9 after kill -9). The claim is an flock on
 /// `<shm_dir>/coop_participant_d<domain>_<id>.lock`, released when the process exits (even by
-/// SIGKILL); an id is also skipped while `<shm_dir>/fastrtps_port<P>` exists for either of its
-/// unicast ports P (live or dead owner; `fastdds shm clean` removes the dead ones). Among the
-/// free ids the least recently used is taken (lock files are touched on claim and release), so
-/// a process that exits cleanly does not hand its ports straight to the next one either.
-/// `*lock_fd` receives the descriptor to keep open. Returns -1 (and lets Fast DDS choose) when
-/// no id in 0..119 is free or the directory is not writable.
+/// SIGKILL); an id is also skipped while a live process holds the lock of
+/// `<shm_dir>/fastrtps_port<P>` for either of its unicast ports P (a participant that did not
+/// claim its id here). Among the free ids the least recently used is taken (lock files are
+/// touched on claim and release), so a dead or stopped process's id, and with it the port files
+/// it left, is handed out again only after every other id of the domain: its next owner reuses
+/// those port files and the peers follow (shm_reclaim.hpp; measured over 300 kills by
+/// tests/integration/shm_kill_campaign). With
+/// COOP_SHM_RECLAIM=0 every id whose port files exist is skipped instead (the behaviour before
+/// the reclaim: 120 kills exhaust a domain). `*lock_fd` receives the descriptor to keep open.
+/// Returns -1 (and lets Fast DDS choose) when no id in 0..119 is free or the directory is not
+/// writable.
 int claim_participant_id(int domain, const std::string& shm_dir, int* lock_fd);
 /// Gives a claimed id back (marks it recently used and closes `lock_fd`; -1 is a no-op).
 void release_participant_id(int lock_fd);

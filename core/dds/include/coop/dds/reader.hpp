@@ -23,6 +23,9 @@ namespace coop::dds {
 struct ReaderOptions {
   std::optional<double> deadline_s;  ///< overrides the table's deadline (0 = none)
   std::string qos_profile;           ///< overrides the endpoint profile named by the table
+  /// Keyed per-robot topics (Header, then robot_id): only this robot's samples, through the
+  /// content filter of robot_filter.hpp (applied by the writer when it can).
+  std::optional<std::uint32_t> robot_id = std::nullopt;
 };
 
 /// A writer's liveliness changed, as seen by this reader.

@@ -8,6 +8,7 @@
 
 #include "commandsPubSubTypes.h"
 #include "estimationPubSubTypes.h"
+#include "hostPubSubTypes.h"
 #include "sensorsPubSubTypes.h"
 #include "simPubSubTypes.h"
 #include "statusPubSubTypes.h"
@@ -73,7 +74,9 @@ struct TopicDef {
   X(kTaskStatus, "coop/controller/status", TaskStatus, "task.idl", "stream", 100.0, 0.0, false)    \
   X(kAgentStatus, "coop/status", AgentStatus, "status.idl", "status", 2.0, 0.0, true)              \
   X(kTeamEvents, "coop/events", TeamEvent, "status.idl", "event", 0.0, 0.0, false)                 \
-  X(kFaultRequest, "coop/faults/request", FaultRequest, "status.idl", "event", 0.0, 0.0, false)
+  X(kFaultRequest, "coop/faults/request", FaultRequest, "status.idl", "event", 0.0, 0.0, false)    \
+  X(kHostCommand, "coop/host/command", HostCommand, "host.idl", "host_command", 0.0, 0.0, true)    \
+  X(kHostStatus, "coop/host/status", HostStatus, "host.idl", "host_status", 0.0, 0.0, true)
 
 namespace topics {
 #define COOP_DECLARE_TOPIC(id, name, type, idl, qos, rate, deadline, keyed) \

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "coop/runtime/qos_settings.hpp"
 #include "scenario.pb.h"
 
 namespace coop::scenario {
@@ -22,6 +23,13 @@ Scenario load_scenario_file(const std::string& path);
 
 /// The same for text already in memory; `origin` names it in messages.
 Scenario parse_scenario(const std::string& text, const std::string& origin);
+
+/// The scenario's `qos { }` as the agents' `--qos` settings (preset kept, not expanded).
+runtime::QosSettings qos_settings(const Scenario& s);
+
+/// The participant profile the team runs on: qos.transport's profile if set, else qos_profile
+/// ("" = the default). Validation refuses a transport that contradicts qos_profile.
+std::string participant_profile(const Scenario& s);
 
 /// Largest team the DDS types carry (idl/common.idl kMaxUgvs).
 inline constexpr int kMaxUgvs = 64;

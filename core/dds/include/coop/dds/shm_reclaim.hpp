@@ -1,0 +1,45 @@
+/// @file
+/// What Fast DDS 2.9 leaves in /dev/shm when a process dies without closing its shared-memory
+/// transport (kill -9), and how coop keeps the participant ids of a domain from running out over
+/// hundreds of kills.
+///
+/// A participant owns one segment (`fastrtps_<16 hex digits>`, ~550 kB with coop's profiles, its
+/// lock `_el`) and two ports (`fastrtps_port<P>`, ~52 kB each, lock `_el`, mutex
+/// `sem.fastrtps_port<P>_mutex`), P being fixed by its participant id (claim_participant_id).
+///  - A dead owner's segment is removed by the last peer that drops it (Fast DDS counts its
+///    users), or by `fastdds shm clean` (coopctl launch runs it when it ends). coop removes none
+///    while a team runs: a peer may still hold unread buffers of it in its port queue.
+///  - Port files stay after their owner's death (and after a clean exit while a peer held them
+///    open). claim_participant_id() used to skip every id whose port files exist, so 120 kills
+///    exhausted a domain. It now reuses the ids of dead owners, least recently used first, with
+///    their port files: the next owner opens the existing port, finds its listener dead and
+///    regenerates it, and the peers, which keep a port open for their whole life, follow. A port
+///    file deleted and created anew is one those peers' samples never reach (measured: every
+///    restart after the 120th unreachable, shm_kill_campaign), so coop never deletes them either.
+/// Port files are therefore bounded by the ids (2 per id, 120 ids per domain).
+/// COOP_SHM_RECLAIM=0 restores the old rule (skip every id whose port files exist): for
+/// measurements of the unreclaimed behaviour.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace coop::dds {
+
+/// Files and bytes.
+struct ShmUsage {
+  std::uint64_t files = 0;
+  std::uint64_t bytes = 0;
+};
+
+/// Every regular file of `dir` (any owner), for measurements.
+ShmUsage shm_usage(const std::string& dir);
+
+/// False when COOP_SHM_RECLAIM is "0".
+bool shm_reclaim_enabled();
+
+/// True if no live process holds the `_el` lock of `<shm_dir>/fastrtps_port<port>` (its owner
+/// is dead or closed it), or the port does not exist.
+bool shm_port_free(const std::string& shm_dir, int port);
+
+}  // namespace coop::dds

@@ -1,0 +1,176 @@
+// In-process DDS tests (label dds) of the endpoint QoS settings (--qos / $COOP_QOS, the scenario's
+// qos { }): applied over the XML profiles to the right endpoints only, accepted by Fast DDS, both
+// ends with the same settings exchange samples, and ends with different settings are reported
+// as a QoS mismatch.
+#include <chrono>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "coop/dds/participant.hpp"
+#include "coop/dds/reader.hpp"
+#include "coop/dds/topics.hpp"
+#include "coop/dds/writer.hpp"
+#include "support/eventually.hpp"
+#include "support/process.hpp"
+
+namespace coop::dds {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+using namespace std::chrono_literals;
+
+using coop::testing::eventually;
+
+double seconds(const eprosima::fastrtps::Duration_t& d) {
+  return d == eprosima::fastrtps::c_TimeInfinite ? -1.0 : static_cast<double>(d.to_ns()) / 1e9;
+}
+
+std::unique_ptr<Participant> make(const std::string& name, const std::string& qos) {
+  auto p =
+      std::make_unique<Participant>(ParticipantOptions{testing::unique_domain(), "", "", name});
+  p->set_qos_settings(runtime::parse_qos_settings(qos));
+  return p;
+}
+
+TEST(QosSettingsDds, PeriodicStreamsAndLeasesChangeOtherProfilesDoNot) {
+  const auto p_owner =
+      make("qos_apply", "reliability=reliable,depth=8,deadline_scale=2,lease_ms=500");
+  Participant& p = *p_owner;
+  for (const TopicInfo* info :
+       {&topics::kUgvVelocityCmd.info, &topics::kCamera.info, &topics::kObstacleAvoidance.info}) {
+    SCOPED_TRACE(std::string(info->name));
+    const auto w = detail::writer_qos(p, *info, {});
+    const auto r = detail::reader_qos(p, *info, {});
+    EXPECT_EQ(w.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+    EXPECT_EQ(r.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+    EXPECT_EQ(w.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
+    EXPECT_EQ(w.history().depth, 8);
+    EXPECT_EQ(r.history().depth, 8);
+    EXPECT_GE(w.resource_limits().max_samples_per_instance, 8);
+    EXPECT_GE(r.resource_limits().max_samples, 8 * r.resource_limits().max_instances);
+  }
+  // The table's 50 ms command deadline, doubled; no deadline where the table has none.
+  EXPECT_DOUBLE_EQ(
+      seconds(detail::writer_qos(p, topics::kUgvVelocityCmd.info, {}).deadline().period), 0.1);
+  EXPECT_DOUBLE_EQ(
+      seconds(detail::reader_qos(p, topics::kUgvVelocityCmd.info, {}).deadline().period), 0.1);
+  EXPECT_EQ(seconds(detail::writer_qos(p, topics::kCamera.info, {}).deadline().period), -1.0);
+  // The lease of command and presence; status keeps its own 1.5 s.
+  EXPECT_DOUBLE_EQ(
+      seconds(detail::writer_qos(p, topics::kUgvVelocityCmd.info, {}).liveliness().lease_duration),
+      0.5);
+  EXPECT_DOUBLE_EQ(
+      seconds(
+          detail::reader_qos(p, topics::kObstacleAvoidance.info, {}).liveliness().lease_duration),
+      0.5);
+  EXPECT_DOUBLE_EQ(
+      seconds(detail::writer_qos(p, topics::kAgentStatus.info, {}).liveliness().lease_duration),
+      1.5);
+  // Settings and events keep their reliable transient-local profile.
+  const auto mission = detail::writer_qos(p, topics::kMission.info, {});
+  EXPECT_EQ(mission.history().depth, 1);
+  EXPECT_EQ(mission.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(detail::writer_qos(p, topics::kTeamEvents.info, {}).history().depth, 32);
+  // An explicit deadline option wins over the settings.
+  WriterOptions o;
+  o.deadline_s = 0.0;
+  EXPECT_EQ(seconds(detail::writer_qos(p, topics::kUgvVelocityCmd.info, o).deadline().period),
+            -1.0);
+}
+
+TEST(QosSettingsDds, ExplicitDeadlineBestEffortAndTheLockstepVariants) {
+  const auto p_owner = make("qos_lockstep", "reliability=best_effort,deadline_ms=20,lease_ms=3000");
+  Participant& p = *p_owner;
+  p.set_endpoint_profile_suffix("_lockstep");
+  const auto w = detail::writer_qos(p, topics::kUgvVelocityCmd.info, {});
+  EXPECT_EQ(w.reliability().kind, fdds::BEST_EFFORT_RELIABILITY_QOS);
+  EXPECT_EQ(w.history().depth, 16) << "command_lockstep's depth, not changed";
+  EXPECT_DOUBLE_EQ(seconds(w.deadline().period), 0.02);
+  EXPECT_DOUBLE_EQ(seconds(w.liveliness().lease_duration), 3.0);
+  EXPECT_EQ(seconds(detail::writer_qos(p, topics::kCamera.info, {}).deadline().period), -1.0);
+}
+
+TEST(QosSettingsDds, SameSettingsAtBothEndsExchangeSamples) {
+  const auto a_owner = make("qos_same_a", "reliability=reliable,depth=8,lease_ms=500");
+  Participant& a = *a_owner;
+  const auto b_owner = make("qos_same_b", "reliability=reliable,depth=8,lease_ms=500");
+  Participant& b = *b_owner;
+  Reader<UgvVelocityCommand> reader(b, topics::kUgvVelocityCmd);
+  Writer<UgvVelocityCommand> writer(a, topics::kUgvVelocityCmd);
+  ASSERT_TRUE(eventually([&] { return writer.matched() >= 1; }));
+  UgvVelocityCommand c;
+  c.robot_id(3);
+  std::vector<UgvVelocityCommand> got;
+  for (int i = 0; i < 50 && got.empty(); ++i) {
+    ASSERT_TRUE(writer.write(c));
+    eventually([&] { return reader.take(got) > 0; }, 100ms);
+  }
+  ASSERT_FALSE(got.empty());
+  EXPECT_EQ(got.front().robot_id(), 3u);
+  EXPECT_EQ(writer.incompatible(), 0u);
+}
+
+TEST(QosSettingsDds, ReliableWriterServesABestEffortReader) {
+  const auto a_owner = make("qos_rel_w", "reliability=reliable");
+  Participant& a = *a_owner;
+  const auto b_owner = make("qos_be_r", "");
+  Participant& b = *b_owner;
+  Reader<Altimeter> reader(b, topics::kAltimeter);
+  Writer<Altimeter> writer(a, topics::kAltimeter);
+  EXPECT_TRUE(eventually([&] { return writer.matched() >= 1; }));
+  EXPECT_EQ(writer.incompatible(), 0u);
+}
+
+TEST(QosSettingsDds, DifferentSettingsAreAMismatchNotSilence) {
+  {
+    // A writer offering a 500 ms lease cannot serve a reader that requires 250 ms.
+    const auto a_owner = make("qos_lease_w", "lease_ms=500");
+    Participant& a = *a_owner;
+    const auto b_owner = make("qos_lease_r", "");
+    Participant& b = *b_owner;
+    Reader<UgvVelocityCommand> reader(b, topics::kUgvVelocityCmd);
+    Writer<UgvVelocityCommand> writer(a, topics::kUgvVelocityCmd);
+    EXPECT_TRUE(eventually([&] { return writer.incompatible() >= 1; }));
+    EXPECT_EQ(writer.matched(), 0);
+  }
+  {
+    // A best-effort writer cannot serve a reliable reader.
+    const auto a_owner = make("qos_be_w", "");
+    Participant& a = *a_owner;
+    const auto b_owner = make("qos_rel_r", "reliability=reliable");
+    Participant& b = *b_owner;
+    Reader<Altimeter> reader(b, topics::kAltimeter);
+    Writer<Altimeter> writer(a, topics::kAltimeter);
+    EXPECT_TRUE(eventually([&] { return writer.incompatible() >= 1; }));
+    EXPECT_EQ(writer.matched(), 0);
+  }
+}
+
+TEST(QosSettingsDds, CoopQosEnvironmentIsTheDefault) {
+  ASSERT_EQ(::setenv("COOP_QOS", "preset=reliable_streams,depth=4", 1), 0);
+  Participant p(ParticipantOptions{testing::unique_domain(), "", "", "qos_env"});
+  const auto w = detail::writer_qos(p, topics::kCamera.info, {});
+  EXPECT_EQ(w.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(w.history().depth, 4);
+  // set_qos_settings wins over the environment.
+  p.set_qos_settings({});
+  EXPECT_EQ(detail::writer_qos(p, topics::kCamera.info, {}).history().depth, 1);
+  ASSERT_EQ(::setenv("COOP_QOS", "depth=zero", 1), 0);
+  Participant q(ParticipantOptions{testing::unique_domain(), "", "", "qos_env_bad"});
+  try {
+    detail::writer_qos(q, topics::kCamera.info, {});
+    FAIL() << "a bad COOP_QOS was accepted";
+  } catch (const DdsError& e) {
+    EXPECT_NE(std::string(e.what()).find("COOP_QOS='depth=zero': depth:"), std::string::npos)
+        << e.what();
+  }
+  ::unsetenv("COOP_QOS");
+}
+
+}  // namespace
+}  // namespace coop::dds

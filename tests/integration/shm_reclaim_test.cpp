@@ -1,0 +1,69 @@
+// Processes killed with -9 leave Fast DDS shared-memory files behind; a coop process reuses the
+// participant ids of dead processes, least recently used first, with the port files they left
+// (core/dds/include/coop/dds/shm_reclaim.hpp). A campaign of more kills
+// than a domain has participant ids (120) against a live peer: /dev/shm stays bounded, every
+// restart claims an id and exchanges samples with the peer in both directions, including those
+// that reuse an id.
+#include <unistd.h>
+
+#include <map>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "support/process.hpp"
+
+namespace coop::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+/// The key=value pairs of the campaign's RESULT line.
+std::map<std::string, long long> result(const std::string& out) {
+  std::map<std::string, long long> r;
+  const auto at = out.find("RESULT ");
+  if (at == std::string::npos) return r;
+  std::istringstream in(out.substr(at + 7, out.find('\n', at) - at - 7));
+  for (std::string kv; in >> kv;) {
+    const auto eq = kv.find('=');
+    if (eq != std::string::npos) r[kv.substr(0, eq)] = std::stoll(kv.substr(eq + 1));
+  }
+  return r;
+}
+
+TEST(ShmReclaim, HundredsOfKillsKeepDevShmBoundedAndTheRestartedProcessReachable) {
+  if (::geteuid() != 0) {
+    GTEST_SKIP() << "needs root for a private /dev/shm (mount namespace)";
+  }
+  constexpr int kKills = 130;  // more than the 120 participant ids of a domain
+  Process campaign({bin("tests/integration/shm_kill_campaign"), "--kills", std::to_string(kKills),
+                    "--domain", std::to_string(unique_domain()), "--timeout", "15",
+                    "--private-shm"});
+  const auto rc = campaign.wait(120s);
+  const std::string out = campaign.stdout_text() + campaign.stderr_text();
+  ASSERT_TRUE(rc.has_value()) << "campaign still running after 120 s\n" << out;
+  EXPECT_EQ(*rc, 0) << out;
+  auto r = result(out);
+  ASSERT_EQ(r["kills"], kKills) << out;
+  EXPECT_EQ(r["unreachable"], 0) << out;
+  EXPECT_EQ(r["no_id"], 0) << "a start found no free participant id\n" << out;
+  EXPECT_EQ(r["last_reachable"], 1) << out;
+  EXPECT_GT(r["reused"], 0) << "ids must have been reclaimed to be reused\n" << out;
+  // Bounded by the ids, not by the kills: each of the domain's 120 ids keeps its two ports
+  // (3 files, ~53 kB each) for its next owner; a killed process's segment (~550 kB) goes when
+  // the peer drops it, a few seconds after the death (so some recent ones are left at any time:
+  // up to 25 in the measurements).
+  // Without the reclaim (COOP_SHM_RECLAIM=0) the ids run out after 119 starts: the later starts
+  // claim none, and most of those are unreachable (measured: README fault section).
+  constexpr long long kPortFiles = 120 * 2 * 3;
+  constexpr long long kPortBytes = 120 * 2 * 53 * 1024;
+  constexpr long long kRecentSegments = 40;
+  EXPECT_LE(r["files_max"], r["files_peer"] + kPortFiles + 2 * kRecentSegments) << out;
+  EXPECT_LE(r["bytes_max"], r["bytes_peer"] + kPortBytes + kRecentSegments * 560 * 1024) << out;
+  EXPECT_LE(r["files_after"], r["files_peer"] + kPortFiles + 2 * kRecentSegments) << out;
+  std::printf("%s", campaign.stdout_text().c_str());
+}
+
+}  // namespace
+}  // namespace coop::testing

@@ -1,0 +1,82 @@
+// Scenario fields 22-23: the hosts of a team over several machines and the placement of its
+// processes, with located errors.
+#include <gtest/gtest.h>
+
+#include "coop/scenario/scenario.hpp"
+#include "parse_error.hpp"
+
+namespace coop::scenario {
+namespace {
+
+const char* kTeam = R"(name: "t"
+ugvs { id: 1 position_m { x: 0.6 y: 0.1 } }
+hosts { name: "a" address: "10.213.1.1" discovery_server_port: 11811 }
+hosts { name: "b" address: "10.213.1.2" }
+placement { process: "ugv_*" host: "b" }
+)";
+
+using testing::error_of;
+
+TEST(ScenarioHosts, HostsAndPlacementParse) {
+  const Scenario s = parse_scenario(kTeam, "scn.txtpb");
+  ASSERT_EQ(s.hosts_size(), 2);
+  EXPECT_EQ(s.hosts(0).discovery_server_port(), 11811u);
+  EXPECT_EQ(s.placement(0).process(), "ugv_*");
+  EXPECT_EQ(s.placement(0).host(), "b");
+}
+
+TEST(ScenarioHosts, UnknownHostIsRejectedWithLineAndTheKnownHosts) {
+  std::string text = kTeam;
+  text.replace(text.find("host: \"b\""), 9, "host: \"x\"");
+  const std::string e = error_of(text);
+  EXPECT_NE(e.find("scn.txtpb:5:"), std::string::npos) << e;
+  EXPECT_NE(e.find("placement[0].host: unknown host 'x' (hosts: a, b)"), std::string::npos) << e;
+}
+
+TEST(ScenarioHosts, DuplicateNameOrAddressIsRejected) {
+  std::string text = kTeam;
+  text.replace(text.find("name: \"b\""), 9, "name: \"a\"");
+  std::string e = error_of(text);
+  EXPECT_NE(e.find("scn.txtpb:4:"), std::string::npos) << e;
+  EXPECT_NE(e.find("hosts[1].name: duplicate host name 'a'"), std::string::npos) << e;
+  text = kTeam;
+  text.replace(text.find("10.213.1.2"), 10, "10.213.1.1");
+  e = error_of(text);
+  EXPECT_NE(e.find("hosts[1].address: two hosts have the address 10.213.1.1"), std::string::npos)
+      << e;
+}
+
+TEST(ScenarioHosts, AddressMustBeUnicastIpv4) {
+  for (const char* bad : {"10.213.1", "host-b", "0.0.0.0", "239.1.2.3", "255.255.255.255"}) {
+    std::string text = kTeam;
+    text.replace(text.find("10.213.1.2"), 10, bad);
+    const std::string e = error_of(text);
+    EXPECT_NE(e.find("scn.txtpb:4:"), std::string::npos) << bad << ": " << e;
+    EXPECT_NE(e.find("hosts[1].address: "), std::string::npos) << bad << ": " << e;
+  }
+}
+
+TEST(ScenarioHosts, NameAndPortAreChecked) {
+  std::string text = kTeam;
+  text.replace(text.find("name: \"b\""), 9, "name: \"b c\"");
+  std::string e = error_of(text);
+  EXPECT_NE(e.find("hosts[1].name: must be 1-31 characters"), std::string::npos) << e;
+  text = kTeam;
+  text.replace(text.find("11811"), 5, "70000");
+  e = error_of(text);
+  EXPECT_NE(e.find("scn.txtpb:3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("hosts[0].discovery_server_port: must be a UDP port"), std::string::npos) << e;
+}
+
+TEST(ScenarioHosts, PlacementNeedsHostsAndAProcess) {
+  std::string e = error_of("name: \"t\"\nplacement { process: \"sim\" host: \"a\" }\n");
+  EXPECT_NE(e.find("scn.txtpb:2:"), std::string::npos) << e;
+  EXPECT_NE(e.find("placement[0].host: the scenario lists no hosts"), std::string::npos) << e;
+  std::string text = kTeam;
+  text.replace(text.find("process: \"ugv_*\""), 16, "process: \"\"");
+  e = error_of(text);
+  EXPECT_NE(e.find("placement[0].process: must be a process name or glob"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace coop::scenario
