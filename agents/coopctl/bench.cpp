@@ -27,6 +27,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <spdlog/spdlog.h>
@@ -50,6 +51,8 @@ extern char** environ;
 namespace coop::coopctl {
 
 namespace fdds = eprosima::fastdds::dds;
+using bench::Arrivals;
+using bench::kChainHops;
 using bench::Result;
 using Clock = std::chrono::steady_clock;
 
@@ -115,6 +118,8 @@ std::int64_t steady_ns() {
 
 constexpr const char* kPingName = "bench_ping";  // same length as kPongName: same sizes
 constexpr const char* kPongName = "bench_pong";
+/// Participant name of relay k (1..kChainHops - 1), as long as kPingName.
+std::string relay_name(int k) { return "bench_rly" + std::to_string(k); }
 
 /// A LaserScan (keyed, like ddsperf's KS topic) with `rays` ranges; header strings set as our
 /// Writer sets them so that the bare probe's samples have the same size.
@@ -157,51 +162,55 @@ struct QosVariant {
 // The endpoint profiles of our periodic topics: realtime (stream) and lockstep (stream_lockstep).
 constexpr QosVariant kQos[] = {{"best_effort", "stream"}, {"reliable", "stream_lockstep"}};
 
-std::string topic_name(const std::string& impl, const char* dir, const QosVariant& q) {
+std::string topic_name(const std::string& impl, const std::string& dir, const QosVariant& q) {
   return "coop_bench/" + impl + "/" + dir + "_" + q.name;
+}
+
+/// Hop k (1..kChainHops) of the chain: the source writes hop 1, relay k reads hop k and writes
+/// hop k + 1, the sink reads hop kChainHops.
+std::string chain_topic(const std::string& impl, int hop, const QosVariant& q) {
+  return topic_name(impl, "chain" + std::to_string(hop), q);
+}
+
+/// The topics an end writes (`out`) and reads (`in`). The ping end of one hop writes pings and
+/// reads echoes; that of the chain writes hop 1 (the source) and reads the last hop (the sink).
+struct Ends {
+  std::string out;
+  std::string in;
+  bool chain = false;
+};
+
+Ends ping_ends(const std::string& impl, const QosVariant& q, int hops) {
+  if (hops == 1) return {topic_name(impl, "ping", q), topic_name(impl, "pong", q), false};
+  return {chain_topic(impl, 1, q), chain_topic(impl, hops, q), true};
+}
+
+/// The far end in a child process: `hop` 0 is the pong (reads pings, writes echoes), 1 ..
+/// kChainHops - 1 the relay from hop `hop` to hop `hop` + 1.
+Ends far_ends(const std::string& impl, const QosVariant& q, int hop) {
+  if (hop == 0) return {topic_name(impl, "pong", q), topic_name(impl, "ping", q), false};
+  return {chain_topic(impl, hop + 1, q), chain_topic(impl, hop, q), true};
+}
+
+/// Stamps a sample at its source: header.sim_time_s = this process's steady clock. Neither the
+/// relays nor coop's Writer change that field.
+void stamp(LaserScan& s) { s.header().sim_time_s(bench::stamp_to_s(steady_ns())); }
+
+/// A sample back at the ping end (`seq`: its number at the source): the round trip of an echo,
+/// or at the chain's end the one-way latency from the source's stamp.
+void on_return(Arrivals& sink, bool chain, std::uint64_t seq, const LaserScan& s) {
+  const std::int64_t now = steady_ns();
+  if (chain) {
+    sink.arrived(seq, now - bench::stamp_from_s(s.header().sim_time_s()));
+  } else {
+    sink.echo(seq, now);
+  }
 }
 
 // --------------------------------------------------------------- round trips, either probe
 
-/// Send times of the measured pings and the round trips of their echoes.
-class EchoSink {
- public:
-  void arm(std::uint64_t base_seq, std::size_t n) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    base_ = base_seq;
-    sent_.assign(n, 0);
-    rtt_.assign(n, -1);
-  }
-  void sent(std::uint64_t seq, std::int64_t t_ns) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (seq >= base_ && seq - base_ < sent_.size()) sent_[seq - base_] = t_ns;
-  }
-  void echo(std::uint64_t seq, std::int64_t t_ns) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    ++echoes_;
-    if (seq >= base_ && seq - base_ < sent_.size()) {
-      const std::size_t i = seq - base_;
-      if (sent_[i] != 0 && rtt_[i] < 0) rtt_[i] = t_ns - sent_[i];
-    }
-  }
-  std::uint64_t echoes() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return echoes_;
-  }
-  std::vector<std::int64_t> rtts() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return rtt_;
-  }
-
- private:
-  mutable std::mutex mutex_;
-  std::uint64_t base_ = 0;
-  std::vector<std::int64_t> sent_;
-  std::vector<std::int64_t> rtt_;
-  std::uint64_t echoes_ = 0;
-};
-
-/// The ping end of one probe: publishes pings, hands echoes to the sink.
+/// The ping end of one probe (or the chain's source and sink): publishes pings, hands what
+/// comes back to the sink.
 class PingSide {
  public:
   virtual ~PingSide() = default;
@@ -212,33 +221,37 @@ class PingSide {
   virtual void send() = 0;
 };
 
-/// Paced pings: wait for the match, warm up until echoes come back, then `n` pings at
-/// `rate_hz`; the RTT of each echo from the steady clock of this process.
-Result measure(PingSide& ping, EchoSink& sink, const std::string& impl, const QosVariant& q,
-               double rate_hz, std::size_t n) {
+/// Paced pings: wait for the match, warm up until samples come back, then `n` pings at
+/// `rate_hz`. One hop: the RTT of each echo from the steady clock of this process, one way =
+/// RTT / 2; the chain (`hops` > 1): sink time - source stamp, the same clock.
+Result measure(PingSide& ping, Arrivals& sink, const std::string& impl, const QosVariant& q,
+               double rate_hz, std::size_t n, int hops) {
   Result r;
   r.impl = impl;
   r.qos = q.name;
   r.rate_hz = rate_hz;
+  r.hops = hops;
   const auto match_deadline = Clock::now() + std::chrono::seconds(10);
   while (!ping.matched() && Clock::now() < match_deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   if (!ping.matched()) {
-    r.note = "ping and pong did not match within 10 s";
+    r.note = hops == 1 ? "ping and pong did not match within 10 s"
+                       : "source and sink did not match the relays within 10 s";
     return r;
   }
   sink.arm(0, 0);
-  const std::uint64_t before = sink.echoes();
-  const auto warm_deadline = Clock::now() + std::chrono::seconds(5);
+  const std::uint64_t before = sink.returns();
+  // The chain's middle relays may still be discovering each other.
+  const auto warm_deadline = Clock::now() + std::chrono::seconds(hops == 1 ? 5 : 10);
   int warm_sent = 0;
-  while (Clock::now() < warm_deadline && (sink.echoes() == before || warm_sent < 20)) {
+  while (Clock::now() < warm_deadline && (sink.returns() == before || warm_sent < 20)) {
     ping.send();
     ++warm_sent;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  if (sink.echoes() == before) {
-    r.note = "no echo within 5 s";
+  if (sink.returns() == before) {
+    r.note = hops == 1 ? "no echo within 5 s" : "nothing through the chain within 10 s";
     return r;
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -256,15 +269,16 @@ Result measure(PingSide& ping, EchoSink& sink, const std::string& impl, const Qo
   while (Clock::now() < drain_deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  std::vector<double> rtt_us;
-  for (std::int64_t v : sink.rtts()) {
-    if (v >= 0) rtt_us.push_back(static_cast<double>(v) / 1e3);
+  std::vector<double> figures_us = sink.figures_us();
+  r.received = figures_us.size();
+  if (hops == 1) {
+    r.rtt_us = latency::summarize(std::move(figures_us));
+    r.one_way_us = bench::halve(r.rtt_us);
+  } else {
+    r.one_way_us = latency::summarize(std::move(figures_us));
   }
-  r.received = rtt_us.size();
-  r.rtt_us = latency::summarize(std::move(rtt_us));
-  r.one_way_us = bench::halve(r.rtt_us);
   r.ok = r.received > 0;
-  if (!r.ok) r.note = "no echo during the measurement";
+  if (!r.ok) r.note = hops == 1 ? "no echo during the measurement" : "nothing reached the sink";
   return r;
 }
 
@@ -377,12 +391,15 @@ bool reader_matched(fdds::DataReader* r) {
 
 class BarePing : public PingSide {
  public:
-  BarePing(BareParticipant& p, const QosVariant& q, EchoSink& sink, LaserScan sample)
+  BarePing(BareParticipant& p, const QosVariant& q, Arrivals& sink, LaserScan sample,
+           const Ends& ends)
       : participant_(p),
         sample_(std::move(sample)),
-        listener_([&sink](LaserScan& s) { sink.echo(s.header().seq(), steady_ns()); }) {
-    writer_ = p.writer(topic_name("fastdds_bare", "ping", q), q.profile);
-    reader_ = p.reader(topic_name("fastdds_bare", "pong", q), q.profile, &listener_);
+        listener_([&sink, chain = ends.chain](LaserScan& s) {
+          on_return(sink, chain, s.header().seq(), s);
+        }) {
+    writer_ = p.writer(ends.out, q.profile);
+    reader_ = p.reader(ends.in, q.profile, &listener_);
   }
   ~BarePing() override {
     reader_->set_listener(nullptr);
@@ -393,6 +410,7 @@ class BarePing : public PingSide {
   std::uint64_t next_seq() const override { return seq_ + 1; }
   void send() override {
     sample_.header().seq(++seq_);
+    stamp(sample_);
     writer_->write(&sample_);
   }
 
@@ -405,15 +423,16 @@ class BarePing : public PingSide {
   std::uint64_t seq_ = 0;
 };
 
-/// The pong end of the bare probe: every ping written back unchanged.
-class BarePong {
+/// The pong end of the bare probe, or a relay of its chain: every sample read on `ends.in`
+/// written unchanged on `ends.out`.
+class BareRelay {
  public:
-  BarePong(BareParticipant& p, const QosVariant& q)
+  BareRelay(BareParticipant& p, const QosVariant& q, const Ends& ends)
       : listener_([this](LaserScan& s) { writer_->write(&s); }) {
-    writer_ = p.writer(topic_name("fastdds_bare", "pong", q), q.profile);
-    reader_ = p.reader(topic_name("fastdds_bare", "ping", q), q.profile, &listener_);
+    writer_ = p.writer(ends.out, q.profile);
+    reader_ = p.reader(ends.in, q.profile, &listener_);
   }
-  ~BarePong() { reader_->set_listener(nullptr); }
+  ~BareRelay() { reader_->set_listener(nullptr); }
 
  private:
   TakeListener listener_;
@@ -432,46 +451,50 @@ BenchTopic coop_topic(const std::string& name_storage, const QosVariant& q) {
 
 class CoopPing : public PingSide {
  public:
-  CoopPing(dds::Participant& p, const QosVariant& q, EchoSink& sink, LaserScan sample)
-      : ping_name_(topic_name("coop", "ping", q)),
-        pong_name_(topic_name("coop", "pong", q)),
+  CoopPing(dds::Participant& p, const QosVariant& q, Arrivals& sink, LaserScan sample,
+           const Ends& ends)
+      : out_name_(ends.out),
+        in_name_(ends.in),
         sample_(std::move(sample)),
-        writer_(p, coop_topic(ping_name_, q)),
-        reader_(p, coop_topic(pong_name_, q), [&sink](const LaserScan& s, const fdds::SampleInfo&) {
-          // The pong's writer keeps the origin: the ping's own stamp.
-          sink.echo(s.header().origin().seq(), steady_ns());
-        }) {}
+        writer_(p, coop_topic(out_name_, q)),
+        reader_(p, coop_topic(in_name_, q),
+                [&sink, chain = ends.chain](const LaserScan& s, const fdds::SampleInfo&) {
+                  // The pong's and the relays' writers keep the origin: the ping's own stamp.
+                  on_return(sink, chain, s.header().origin().seq(), s);
+                }) {}
   bool matched() const override { return writer_.matched() > 0 && reader_.matched() > 0; }
   std::uint64_t next_seq() const override { return writer_.seq() + 1; }
   void send() override {
     sample_.header().origin(Origin{});  // a fresh sample: the writer stamps it as its own origin
+    stamp(sample_);
     writer_.write(sample_);
   }
 
  private:
-  std::string ping_name_;  // the topics' names (TopicInfo holds views of them)
-  std::string pong_name_;
+  std::string out_name_;  // the topics' names (TopicInfo holds views of them)
+  std::string in_name_;
   LaserScan sample_;
   dds::Writer<LaserScan> writer_;
   dds::Reader<LaserScan> reader_;
 };
 
-/// The pong end through coop: each ping is copied and published by a coop::dds::Writer (which
-/// stamps its own header and keeps the ping's origin).
-class CoopPong {
+/// The pong end through coop, or a relay of its chain: each sample read on `ends.in` is copied
+/// and published on `ends.out` by a coop::dds::Writer (which stamps its own header and keeps
+/// the sample's origin and sim_time_s).
+class CoopRelay {
  public:
-  CoopPong(dds::Participant& p, const QosVariant& q)
-      : ping_name_(topic_name("coop", "ping", q)),
-        pong_name_(topic_name("coop", "pong", q)),
-        writer_(p, coop_topic(pong_name_, q)),
-        reader_(p, coop_topic(ping_name_, q), [this](const LaserScan& s, const fdds::SampleInfo&) {
+  CoopRelay(dds::Participant& p, const QosVariant& q, const Ends& ends)
+      : in_name_(ends.in),
+        out_name_(ends.out),
+        writer_(p, coop_topic(out_name_, q)),
+        reader_(p, coop_topic(in_name_, q), [this](const LaserScan& s, const fdds::SampleInfo&) {
           echo_ = s;
           writer_.write(echo_);
         }) {}
 
  private:
-  std::string ping_name_;
-  std::string pong_name_;
+  std::string in_name_;
+  std::string out_name_;
   LaserScan echo_;
   dds::Writer<LaserScan> writer_;
   dds::Reader<LaserScan> reader_;
@@ -634,90 +657,121 @@ std::vector<Result> run_ddsperf(const BenchConfig& c, const std::string& exe) {
   return out;
 }
 
-/// One probe implementation: the pong in a child process, the pings here.
-std::vector<Result> run_probe(const BenchConfig& c, const std::string& impl) {
+/// Rows for every QoS and rate of `impl` over `hops` that were not measured, saying why.
+std::vector<Result> unmeasured(const std::string& impl, int hops, const std::vector<double>& rates,
+                               const std::string& why) {
   std::vector<Result> out;
-  const std::string log = temp_path("pong-" + impl);
-  const pid_t pong = spawn({self_exe(), "bench", "--pong", impl, "--domain",
-                            std::to_string(c.domain), "--profile", c.profile},
-                           log);
-  const auto fail_all = [&](const std::string& why) {
-    for (const QosVariant& q : kQos) {
-      for (double rate : c.rates) {
-        Result r;
-        r.impl = impl;
-        r.qos = q.name;
-        r.rate_hz = rate;
-        r.note = why;
-        out.push_back(r);
-      }
+  for (const QosVariant& q : kQos) {
+    for (double rate : rates) {
+      Result r;
+      r.impl = impl;
+      r.qos = q.name;
+      r.rate_hz = rate;
+      r.hops = hops;
+      r.note = why;
+      out.push_back(r);
     }
+  }
+  return out;
+}
+
+/// One probe implementation over one hop (`hops` 1: the pong in a child process) or the chain
+/// (`hops` - 1 relay processes); the pings (the chain's source and sink) here.
+std::vector<Result> run_probe(const BenchConfig& c, const std::string& impl, int hops) {
+  std::vector<Result> out;
+  std::vector<std::pair<pid_t, std::string>> far;  // the child processes and their logs
+  const std::vector<std::string> common = {"--domain", std::to_string(c.domain), "--profile",
+                                           c.profile};
+  const std::string label = hops == 1 ? impl : impl + " chain";
+  const auto fail_all = [&](const std::string& why) {
+    const auto rows = unmeasured(impl, hops, c.rates, why);
+    out.insert(out.end(), rows.begin(), rows.end());
   };
   try {
-    EchoSink sink;
+    std::vector<int> far_hops;  // 0: the pong; 1 .. hops - 1: the chain's relays
+    if (hops == 1) far_hops.push_back(0);
+    for (int hop = 1; hop < hops; ++hop) far_hops.push_back(hop);
+    for (int hop : far_hops) {
+      const std::string log =
+          temp_path((hop == 0 ? "pong-" : "relay" + std::to_string(hop) + "-") + impl);
+      std::vector<std::string> argv = {self_exe(), "bench", "--far-end",
+                                       impl,       "--hop", std::to_string(hop)};
+      argv.insert(argv.end(), common.begin(), common.end());
+      far.emplace_back(spawn(argv, log), log);
+    }
+    Arrivals sink;
     const LaserScan sample = make_sample(c.rays);
     if (impl == "fastdds_bare") {
       BareParticipant p(c.domain, c.profile, kPingName);
       for (const QosVariant& q : kQos) {
-        BarePing ping(p, q, sink, sample);
+        BarePing ping(p, q, sink, sample, ping_ends(impl, q, hops));
         for (double rate : c.rates) {
-          out.push_back(measure(ping, sink, impl, q, rate, samples_at(c, rate)));
+          out.push_back(measure(ping, sink, impl, q, rate, samples_at(c, rate), hops));
         }
       }
     } else {
       dds::Participant p(dds::ParticipantOptions{c.domain, c.profile, "", kPingName});
       for (const QosVariant& q : kQos) {
-        CoopPing ping(p, q, sink, sample);
+        CoopPing ping(p, q, sink, sample, ping_ends(impl, q, hops));
         for (double rate : c.rates) {
-          out.push_back(measure(ping, sink, impl, q, rate, samples_at(c, rate)));
+          out.push_back(measure(ping, sink, impl, q, rate, samples_at(c, rate), hops));
         }
       }
     }
   } catch (const std::exception& e) {
-    spdlog::error("bench {}: {}", impl, e.what());
+    spdlog::error("bench {}: {}", label, e.what());
     out.clear();
     fail_all(e.what());
   }
-  stop_child(pong);
+  for (const auto& [pid, log] : far) stop_child(pid);
   for (const Result& r : out) {
     if (!r.ok) {
-      spdlog::warn("bench {} {} {} Hz not measured ({}); pong log:\n{}", impl, r.qos, r.rate_hz,
-                   r.note, read_file(log));
+      std::string logs;
+      for (const auto& [pid, log] : far) logs += "--- " + log + ":\n" + read_file(log);
+      spdlog::warn("bench {} {} {} Hz not measured ({}); far-end logs:\n{}", label, r.qos,
+                   r.rate_hz, r.note, logs);
       break;
     }
   }
-  std::remove(log.c_str());
+  for (const auto& [pid, log] : far) std::remove(log.c_str());
   return out;
 }
 
-/// `coopctl bench --pong IMPL`: the pong process, until SIGTERM or the parent's death.
-int run_pong(const std::string& impl, int domain, const std::string& profile) {
+/// `coopctl bench --far-end IMPL --hop K`: the pong (K = 0) or relay K of the chain, both QoS,
+/// until SIGTERM or the parent's death.
+int run_far_end(const std::string& impl, int hop, int domain, const std::string& profile) {
   runtime::StopFlag stop;
   runtime::SignalStopper stopper(stop);
   runtime::exit_with_parent();
+  const std::string role = hop == 0 ? "pong" : "relay " + std::to_string(hop);
   std::string others;
   if (!network_is_loopback_only(&others)) {
-    spdlog::error("bench pong: refusing to run: interfaces other than lo here ({})", others);
+    spdlog::error("bench {}: refusing to run: interfaces other than lo here ({})", role, others);
     return 1;
   }
+  if (hop < 0 || hop >= kChainHops) {
+    spdlog::error("bench {}: --hop must be 0 (pong) .. {} (relays)", role, kChainHops - 1);
+    return 2;
+  }
   dds::route_fastdds_log_to_spdlog();
+  const std::string name = hop == 0 ? std::string(kPongName) : relay_name(hop);
   try {
     if (impl == "fastdds_bare") {
-      BareParticipant p(domain, profile, kPongName);
-      BarePong be(p, kQos[0]);
-      BarePong rel(p, kQos[1]);
+      BareParticipant p(domain, profile, name.c_str());
+      BareRelay be(p, kQos[0], far_ends(impl, kQos[0], hop));
+      BareRelay rel(p, kQos[1], far_ends(impl, kQos[1], hop));
       stop.wait();
     } else if (impl == "coop") {
-      dds::Participant p(dds::ParticipantOptions{domain, profile, "", kPongName});
-      CoopPong be(p, kQos[0]);
-      CoopPong rel(p, kQos[1]);
+      dds::Participant p(dds::ParticipantOptions{domain, profile, "", name});
+      CoopRelay be(p, kQos[0], far_ends(impl, kQos[0], hop));
+      CoopRelay rel(p, kQos[1], far_ends(impl, kQos[1], hop));
       stop.wait();
     } else {
-      spdlog::error("bench pong: unknown implementation '{}'", impl);
+      spdlog::error("bench {}: unknown implementation '{}'", role, impl);
       return 2;
     }
   } catch (const std::exception& e) {
-    spdlog::error("bench pong {}: {}", impl, e.what());
+    spdlog::error("bench {} {}: {}", role, impl, e.what());
     return 1;
   }
   return 0;
@@ -754,11 +808,14 @@ int bench_command(int argc, char** argv) {
   unsigned payload = 256;
   int domain = -1;
   std::string profile;
-  std::string pong;
+  std::string far_end;
+  int hop = 0;
   bool skip_ddsperf = false;
+  bool skip_chain = false;
   runtime::OptionParser parser("coopctl bench",
-                               "One-hop latency baseline: ddsperf, bare Fast DDS, coop (RTT/2), "
-                               "in a loopback-only network namespace.");
+                               "Latency baseline in a loopback-only network namespace: one hop "
+                               "(RTT/2) of ddsperf, bare Fast DDS and coop, and a 4-hop chain "
+                               "(one way) of bare Fast DDS and coop.");
   parser.add("json", "also write the figures to this JSON file", &json_path);
   parser.add("rate", "ping rate, Hz (0: 100 and 1000)", &rate);
   parser.add("samples", "pings per measurement (0: 3 s at 100 Hz, 2 s at 1 kHz)", &samples);
@@ -766,7 +823,11 @@ int bench_command(int argc, char** argv) {
   parser.add("domain", "DDS domain (-1: 200 + pid % 33)", &domain);
   parser.add("profile", "participant profile (default: coop's)", &profile);
   parser.add_flag("no-ddsperf", "leave out Cyclone DDS's ddsperf", &skip_ddsperf);
-  parser.add("pong", "internal: run the pong end of IMPL (fastdds_bare | coop)", &pong);
+  parser.add_flag("no-chain", "leave out the 4-hop chain (about 30 s)", &skip_chain);
+  parser.add("far-end", "internal: run a far end of IMPL (fastdds_bare | coop), see --hop",
+             &far_end);
+  parser.add("hop", "internal, with --far-end: 0 the pong, K = 1..3 the chain's relay K -> K+1",
+             &hop);
   try {
     if (!parser.parse(argc, argv)) {
       std::fputs(parser.usage().c_str(), stdout);
@@ -789,8 +850,8 @@ int bench_command(int argc, char** argv) {
     std::fprintf(stderr, "coopctl bench: error: --domain must be 0..232\n");
     return 2;
   }
-  if (!pong.empty()) {
-    return run_pong(pong, domain, profile);
+  if (!far_end.empty()) {
+    return run_far_end(far_end, hop, domain, profile);
   }
   if (rate < 0.0 || (rate > 0.0 && (rate < 1.0 || rate > 20000.0))) {
     std::fprintf(stderr, "coopctl bench: error: --rate must be within 1..20000 Hz\n");
@@ -856,16 +917,30 @@ int bench_command(int argc, char** argv) {
   }
   for (const char* impl : {"fastdds_bare", "coop"}) {
     spdlog::info("bench: {}", impl);
-    const auto r = run_probe(c, impl);
+    const auto r = run_probe(c, impl, 1);
     results.insert(results.end(), r.begin(), r.end());
   }
-  // Rows grouped by rate, then QoS, then implementation.
+  for (const char* impl : {"fastdds_bare", "coop"}) {
+    if (skip_chain) {
+      const auto rows = unmeasured(impl, kChainHops, c.rates, "--no-chain");
+      results.insert(results.end(), rows.begin(), rows.end());
+      continue;
+    }
+    spdlog::info("bench: {} chain, {} hops", impl, kChainHops);
+    const auto r = run_probe(c, impl, kChainHops);
+    results.insert(results.end(), r.begin(), r.end());
+  }
+  // Rows grouped by hops (one hop, then the chain), rate, QoS, then implementation.
   std::vector<Result> ordered;
-  for (double r : c.rates) {
-    for (const QosVariant& q : kQos) {
-      for (const char* impl : {"ddsperf", "fastdds_bare", "coop"}) {
-        for (const Result& x : results) {
-          if (x.rate_hz == r && x.qos == q.name && x.impl == impl) ordered.push_back(x);
+  for (int hops : {1, kChainHops}) {
+    for (double r : c.rates) {
+      for (const QosVariant& q : kQos) {
+        for (const char* impl : {"ddsperf", "fastdds_bare", "coop"}) {
+          for (const Result& x : results) {
+            if (x.hops == hops && x.rate_hz == r && x.qos == q.name && x.impl == impl) {
+              ordered.push_back(x);
+            }
+          }
         }
       }
     }

@@ -4,6 +4,8 @@
 /// Fast DDS probe (plain DomainParticipant / DataWriter / DataReader with the QoS of coop's XML
 /// profiles) and coop's own coop::dds::Writer / Reader, with the same payload, QoS and pacing.
 /// One-way latency is RTT / 2; coop's figures are reported as ratios to the bare probe.
+/// Then a 4-hop chain of the bare probe and of coop: a source and a sink in the bench process,
+/// three relay processes between them; one way = sink time - source stamp (steady clock).
 #pragma once
 
 #include <string>

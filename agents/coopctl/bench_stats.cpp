@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 namespace coop::coopctl::bench {
 namespace {
@@ -142,10 +143,59 @@ latency::Distribution halve(const latency::Distribution& rtt) {
   return d;
 }
 
+void Arrivals::arm(std::uint64_t base_seq, std::size_t n) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  base_ = base_seq;
+  sent_ns_.assign(n, 0);
+  figure_ns_.assign(n, -1);
+}
+
+void Arrivals::sent(std::uint64_t seq, std::int64_t t_ns) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (seq >= base_ && seq - base_ < sent_ns_.size()) sent_ns_[seq - base_] = t_ns;
+}
+
+void Arrivals::record(std::uint64_t seq, std::int64_t figure_ns) {
+  ++returns_;
+  if (seq >= base_ && seq - base_ < sent_ns_.size()) {
+    const std::size_t i = seq - base_;
+    if (sent_ns_[i] != 0 && figure_ns_[i] < 0) figure_ns_[i] = figure_ns;
+  }
+}
+
+void Arrivals::echo(std::uint64_t seq, std::int64_t t_ns) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const bool measured = seq >= base_ && seq - base_ < sent_ns_.size();
+  record(seq, measured ? t_ns - sent_ns_[seq - base_] : 0);
+}
+
+void Arrivals::arrived(std::uint64_t seq, std::int64_t latency_ns) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  record(seq, latency_ns);
+}
+
+std::uint64_t Arrivals::returns() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return returns_;
+}
+
+std::vector<double> Arrivals::figures_us() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<double> out;
+  for (std::int64_t v : figure_ns_) {
+    if (v >= 0) out.push_back(static_cast<double>(v) / 1e3);
+  }
+  return out;
+}
+
+double stamp_to_s(std::int64_t t_ns) { return static_cast<double>(t_ns) * 1e-9; }
+
+std::int64_t stamp_from_s(double t_s) { return std::llround(t_s * 1e9); }
+
 const Result* find_result(const std::vector<Result>& results, const std::string& impl,
-                          const std::string& qos, double rate_hz) {
+                          const std::string& qos, double rate_hz, int hops) {
   for (const Result& r : results) {
-    if (r.impl == impl && r.qos == qos && r.rate_hz == rate_hz && r.ok) {
+    if (r.impl == impl && r.qos == qos && r.rate_hz == rate_hz && r.hops == hops && r.ok) {
       return &r;
     }
   }
@@ -177,6 +227,45 @@ std::string ratio_text(double r) {
   return buf;
 }
 
+/// The ratios of a row's one-way p50 and p99 to the bare probe's at its rate, QoS and hops.
+std::pair<double, double> ratios_to_bare(const std::vector<Result>& results, const Result& r) {
+  const Result* bare = find_result(results, "fastdds_bare", r.qos, r.rate_hz, r.hops);
+  if (!r.ok || bare == nullptr) {
+    return {NAN, NAN};
+  }
+  return {ratio(r.one_way_us.p50, bare->one_way_us.p50),
+          ratio(r.one_way_us.p99, bare->one_way_us.p99)};
+}
+
+void table_header(std::ostringstream& out) {
+  char line[256];
+  std::snprintf(line, sizeof(line), "%-8s %-11s %-19s %8s %6s | %8s %8s %8s | %6s %6s\n", "rate",
+                "qos", "implementation", "samples", "lost", "p50 us", "p99 us", "max us", "p50 x",
+                "p99 x");
+  out << line;
+}
+
+void table_row(std::ostringstream& out, const std::vector<Result>& results, const Result& r) {
+  char line[512];
+  const std::string rate = std::to_string(static_cast<int>(r.rate_hz)) + " Hz";
+  const std::string qos = r.qos == "best_effort" ? "best effort" : r.qos;
+  if (!r.ok) {
+    std::snprintf(line, sizeof(line), "%-8s %-11s %-19s   not measured: %s\n", rate.c_str(),
+                  qos.c_str(), impl_label(r.impl), r.note.c_str());
+    out << line;
+    return;
+  }
+  const auto [r50, r99] = ratios_to_bare(results, r);
+  const std::uint64_t lost = r.sent > r.received ? r.sent - r.received : 0;
+  std::snprintf(line, sizeof(line), "%-8s %-11s %-19s %8llu %6llu | %8.1f %8.1f %8.1f | %6s %6s\n",
+                rate.c_str(), qos.c_str(), impl_label(r.impl),
+                static_cast<unsigned long long>(r.received), static_cast<unsigned long long>(lost),
+                r.one_way_us.p50, r.one_way_us.p99, r.one_way_us.max,
+                r.impl == "fastdds_bare" ? "1" : ratio_text(r50).c_str(),
+                r.impl == "fastdds_bare" ? "1" : ratio_text(r99).c_str());
+  out << line;
+}
+
 }  // namespace
 
 std::string format_table(const std::vector<Result>& results, const Conditions& c) {
@@ -190,33 +279,30 @@ std::string format_table(const std::vector<Result>& results, const Conditions& c
   std::snprintf(line, sizeof(line), "machine: %s; load before: %s; profile %s, domain %d\n",
                 c.machine.c_str(), c.load_before.c_str(), c.profile.c_str(), c.domain);
   out << line;
-  std::snprintf(line, sizeof(line), "%-8s %-11s %-19s %8s %6s | %8s %8s %8s | %6s %6s\n", "rate",
-                "qos", "implementation", "samples", "lost", "p50 us", "p99 us", "max us", "p50 x",
-                "p99 x");
-  out << line;
+  table_header(out);
+  int chain_hops = 0;
   for (const Result& r : results) {
-    const std::string rate = std::to_string(static_cast<int>(r.rate_hz)) + " Hz";
-    const std::string qos = r.qos == "best_effort" ? "best effort" : r.qos;
-    if (!r.ok) {
-      std::snprintf(line, sizeof(line), "%-8s %-11s %-19s   not measured: %s\n", rate.c_str(),
-                    qos.c_str(), impl_label(r.impl), r.note.c_str());
-      out << line;
-      continue;
+    if (r.hops == 1) {
+      table_row(out, results, r);
+    } else {
+      chain_hops = r.hops;
     }
-    const Result* bare = find_result(results, "fastdds_bare", r.qos, r.rate_hz);
-    const double r50 = bare != nullptr ? ratio(r.one_way_us.p50, bare->one_way_us.p50) : NAN;
-    const double r99 = bare != nullptr ? ratio(r.one_way_us.p99, bare->one_way_us.p99) : NAN;
-    const std::uint64_t lost = r.sent > r.received ? r.sent - r.received : 0;
-    std::snprintf(line, sizeof(line),
-                  "%-8s %-11s %-19s %8llu %6llu | %8.1f %8.1f %8.1f | %6s %6s\n", rate.c_str(),
-                  qos.c_str(), impl_label(r.impl), static_cast<unsigned long long>(r.received),
-                  static_cast<unsigned long long>(lost), r.one_way_us.p50, r.one_way_us.p99,
-                  r.one_way_us.max, r.impl == "fastdds_bare" ? "1" : ratio_text(r50).c_str(),
-                  r.impl == "fastdds_bare" ? "1" : ratio_text(r99).c_str());
-    out << line;
   }
   out << "p50 x / p99 x: one-way figure / the bare Fast DDS probe's at the same rate and QoS.\n"
          "ddsperf prints percentiles per second: its p50/p99 are their count-weighted means.\n";
+  if (chain_hops > 0) {
+    std::snprintf(line, sizeof(line),
+                  "\nchain (%d hops): source -> %d relay processes -> sink, source and sink in "
+                  "the bench process; one-way = sink time - source stamp (steady clock)\n",
+                  chain_hops, chain_hops - 1);
+    out << line;
+    table_header(out);
+    for (const Result& r : results) {
+      if (r.hops != 1) table_row(out, results, r);
+    }
+    out << "p50 x / p99 x: end-to-end figure / the bare Fast DDS chain's at the same rate and "
+           "QoS.\n";
+  }
   std::snprintf(line, sizeof(line), "load after: %s; bench took %.1f s\n", c.load_after.c_str(),
                 c.duration_s);
   out << line;
@@ -226,12 +312,28 @@ std::string format_table(const std::vector<Result>& results, const Conditions& c
 namespace {
 
 using latency::json_distribution;
+using latency::json_number;
+using latency::json_string;
+
+/// One row of "results" (one hop: with its round trips) or of "chain".
+std::string json_row(const std::vector<Result>& results, const Result& r) {
+  const auto [r50, r99] = ratios_to_bare(results, r);
+  std::ostringstream out;
+  out << "    {\"impl\": " << json_string(r.impl) << ", \"qos\": " << json_string(r.qos)
+      << ", \"rate_hz\": " << json_number(r.rate_hz);
+  if (r.hops != 1) out << ", \"hops\": " << r.hops;
+  out << ", \"ok\": " << (r.ok ? "true" : "false") << ", \"sent\": " << r.sent
+      << ", \"received\": " << r.received << ", \"note\": " << json_string(r.note)
+      << ",\n     \"one_way_us\": " << json_distribution(r.one_way_us);
+  if (r.hops == 1) out << ",\n     \"rtt_us\": " << json_distribution(r.rtt_us);
+  out << ",\n     \"ratio_to_bare_p50\": " << json_number(r50)
+      << ", \"ratio_to_bare_p99\": " << json_number(r99) << "}";
+  return out.str();
+}
 
 }  // namespace
 
 std::string to_json(const std::vector<Result>& results, const Conditions& c) {
-  using latency::json_number;
-  using latency::json_string;
   std::ostringstream out;
   out << "{\n  \"conditions\": {\"machine\": " << json_string(c.machine)
       << ", \"load_before\": " << json_string(c.load_before)
@@ -239,23 +341,19 @@ std::string to_json(const std::vector<Result>& results, const Conditions& c) {
       << ", \"network\": " << json_string(c.network) << ", \"payload_bytes\": " << c.payload_bytes
       << ", \"domain\": " << c.domain << ", \"profile\": " << json_string(c.profile)
       << ", \"duration_s\": " << json_number(c.duration_s) << "},\n"
-      << "  \"units\": \"us\",\n  \"one_way\": \"RTT / 2\",\n  \"results\": [";
-  bool first = true;
-  for (const Result& r : results) {
-    const Result* bare = find_result(results, "fastdds_bare", r.qos, r.rate_hz);
-    const double r50 = bare != nullptr ? ratio(r.one_way_us.p50, bare->one_way_us.p50) : NAN;
-    const double r99 = bare != nullptr ? ratio(r.one_way_us.p99, bare->one_way_us.p99) : NAN;
-    out << (first ? "\n" : ",\n") << "    {\"impl\": " << json_string(r.impl)
-        << ", \"qos\": " << json_string(r.qos) << ", \"rate_hz\": " << json_number(r.rate_hz)
-        << ", \"ok\": " << (r.ok ? "true" : "false") << ", \"sent\": " << r.sent
-        << ", \"received\": " << r.received << ", \"note\": " << json_string(r.note)
-        << ",\n     \"one_way_us\": " << json_distribution(r.one_way_us)
-        << ",\n     \"rtt_us\": " << json_distribution(r.rtt_us)
-        << ",\n     \"ratio_to_bare_p50\": " << json_number(r.ok ? r50 : NAN)
-        << ", \"ratio_to_bare_p99\": " << json_number(r.ok ? r99 : NAN) << "}";
-    first = false;
+      << "  \"units\": \"us\",\n  \"one_way\": \"RTT / 2\",\n"
+      << "  \"chain_one_way\": \"sink time - source stamp, steady clock, one process\",\n";
+  for (const bool chain : {false, true}) {
+    out << (chain ? ",\n  \"chain\": [" : "  \"results\": [");
+    bool first = true;
+    for (const Result& r : results) {
+      if ((r.hops != 1) != chain) continue;
+      out << (first ? "\n" : ",\n") << json_row(results, r);
+      first = false;
+    }
+    out << (first ? "]" : "\n  ]");
   }
-  out << "\n  ]\n}\n";
+  out << "\n}\n";
   return out.str();
 }
 

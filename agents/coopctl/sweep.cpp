@@ -426,7 +426,7 @@ std::vector<std::string> csv_columns(const std::vector<Axis>& axes) {
   for (const char* n :
        {"ep_initial", "ep_final", "es_initial", "es_final", "ep_max_oa", "es_max_oa",
         "min_clearance_m", "records", "probe_writers", "probe_camera_reliability",
-        "probe_ugv_cmd_deadline_ms", "probe_ugv_cmd_lease_ms"}) {
+        "probe_ugv_cmd_deadline_ms", "probe_ugv_oa_lease_ms"}) {
     c.emplace_back(n);
   }
   return c;
@@ -477,7 +477,7 @@ std::string to_csv(const std::vector<Axis>& axes, const std::vector<CellResult>&
     row.push_back(r.probe.ran ? std::to_string(r.probe.writers) : "");
     row.push_back(r.probe.camera_reliability);
     row.push_back(r.probe.ugv_cmd_deadline_ms >= 0.0 ? fmt(r.probe.ugv_cmd_deadline_ms) : "");
-    row.push_back(r.probe.ugv_cmd_lease_ms >= 0.0 ? fmt(r.probe.ugv_cmd_lease_ms) : "");
+    row.push_back(r.probe.ugv_oa_lease_ms >= 0.0 ? fmt(r.probe.ugv_oa_lease_ms) : "");
     for (std::size_t i = 0; i < row.size(); ++i) out << (i ? "," : "") << row[i];
     out << '\n';
   }

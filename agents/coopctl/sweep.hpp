@@ -92,7 +92,8 @@ struct ProbeFigures {
   std::string camera_reliability;  ///< coop/uav/camera writer: "reliable" | "best_effort" | ""
   double ugv_cmd_deadline_ms =
       -1.0;  ///< coop/ugv/velocity_cmd writers' offered deadline (-1: none seen, 0: none)
-  double ugv_cmd_lease_ms = -1.0;  ///< their liveliness lease (-1: none seen, 0: infinite)
+  double ugv_oa_lease_ms =
+      -1.0;  ///< coop/ugv/oa writers' liveliness lease (-1: none seen, 0: infinite)
 };
 
 /// The figures of one cell.
@@ -131,7 +132,7 @@ void fill_latency(const latency::Report& report, CellResult& r);
 /// deadline_misses, <hop>_hop_{p50,p90,p99,max}_us and <hop>_lost per chain hop, chain_topic,
 /// chain_e2e_{p50,p90,p99,max}_us, ep_initial, ep_final, es_initial, es_final, ep_max_oa,
 /// es_max_oa, min_clearance_m, records, probe_writers, probe_camera_reliability,
-/// probe_ugv_cmd_deadline_ms, probe_ugv_cmd_lease_ms. Empty fields for what was not measured.
+/// probe_ugv_cmd_deadline_ms, probe_ugv_oa_lease_ms. Empty fields for what was not measured.
 std::string to_csv(const std::vector<Axis>& axes, const std::vector<CellResult>& results);
 
 /// The column names of to_csv, in order.

@@ -164,7 +164,9 @@ class QosProbe : public fdds::DomainParticipantListener {
     }
     if (topic == "coop/ugv/velocity_cmd") {
       f_.ugv_cmd_deadline_ms = ms(q.m_deadline.period);
-      f_.ugv_cmd_lease_ms = ms(q.m_liveliness.lease_duration);
+    }
+    if (topic == "coop/ugv/oa") {  // presence: the liveliness that detects a lost UGV
+      f_.ugv_oa_lease_ms = ms(q.m_liveliness.lease_duration);
     }
   }
 
@@ -176,7 +178,8 @@ class QosProbe : public fdds::DomainParticipantListener {
   }
   bool complete() const {
     std::lock_guard<std::mutex> lock(mutex_);
-    return !f_.camera_reliability.empty() && f_.ugv_cmd_lease_ms >= 0.0;
+    return !f_.camera_reliability.empty() && f_.ugv_cmd_deadline_ms >= 0.0 &&
+           f_.ugv_oa_lease_ms >= 0.0;
   }
 
  private:

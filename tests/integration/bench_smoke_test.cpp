@@ -1,5 +1,6 @@
 // `coopctl bench` smoke run (label bench): a few pings per implementation at 100 Hz, in this
-// test's own loopback-only network namespace (isolated.sh). Checks that every implementation
+// test's own loopback-only network namespace (isolated.sh), and as many samples through the
+// 4-hop chain of the bare probe and of coop. Checks that every implementation and every chain
 // measured something and that the JSON carries the ratios; asserts no speed. Skipped when
 // ddsperf (Debian package cyclonedds-tools) is missing or no namespace could be made.
 #include <unistd.h>
@@ -33,7 +34,7 @@ bool in_path(const std::string& exe) {
   return false;
 }
 
-TEST(Bench, SmokeRunMeasuresEveryImplementation) {
+TEST(Bench, SmokeRunMeasuresEveryImplementationAndChain) {
   if (!in_path("ddsperf")) {
     GTEST_SKIP() << "ddsperf not installed (Debian package cyclonedds-tools)";
   }
@@ -72,6 +73,35 @@ TEST(Bench, SmokeRunMeasuresEveryImplementation) {
                          "fastdds_bare/reliable", "coop/best_effort", "coop/reliable"}) {
     EXPECT_EQ(measured.count(id), 1u) << id << " not measured";
   }
+
+  // The chain: source -> 3 relay processes -> sink, one way from the source's stamp.
+  ASSERT_EQ(report.fields().count("chain"), 1u) << body;
+  std::set<std::string> chained;
+  for (const auto& v : report.fields().at("chain").list_value().values()) {
+    const auto& r = v.struct_value().fields();
+    const std::string id = r.at("impl").string_value() + "/" + r.at("qos").string_value();
+    EXPECT_TRUE(r.at("ok").bool_value()) << "chain " << id << ": " << r.at("note").string_value();
+    if (!r.at("ok").bool_value()) continue;
+    chained.insert(id);
+    EXPECT_EQ(r.at("hops").number_value(), 4.0) << id;
+    EXPECT_GT(r.at("received").number_value(), 0.0) << id;
+    EXPECT_LE(r.at("received").number_value(), r.at("sent").number_value()) << id;
+    const auto& d = r.at("one_way_us").struct_value().fields();
+    EXPECT_EQ(d.at("count").number_value(), r.at("received").number_value()) << id;
+    // A stamp lost on the way (0, or another clock's) reads as ~0 or as the uptime.
+    EXPECT_GT(d.at("min").number_value(), 0.0) << id;
+    EXPECT_LT(d.at("max").number_value(), 1e6) << id;
+    EXPECT_LE(d.at("p50").number_value(), d.at("p99").number_value()) << id;
+    EXPECT_LE(d.at("p99").number_value(), d.at("max").number_value()) << id;
+    if (r.at("impl").string_value() == "coop") {
+      EXPECT_GT(r.at("ratio_to_bare_p50").number_value(), 0.0) << id;
+    }
+  }
+  for (const char* id :
+       {"fastdds_bare/best_effort", "fastdds_bare/reliable", "coop/best_effort", "coop/reliable"}) {
+    EXPECT_EQ(chained.count(id), 1u) << "chain " << id << " not measured";
+  }
+  EXPECT_NE(bench.stdout_text().find("chain (4 hops)"), std::string::npos);
   std::remove(json.c_str());
 }
 

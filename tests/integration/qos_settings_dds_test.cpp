@@ -60,9 +60,14 @@ TEST(QosSettingsDds, PeriodicStreamsAndLeasesChangeOtherProfilesDoNot) {
   EXPECT_DOUBLE_EQ(
       seconds(detail::reader_qos(p, topics::kUgvVelocityCmd.info, {}).deadline().period), 0.1);
   EXPECT_EQ(seconds(detail::writer_qos(p, topics::kCamera.info, {}).deadline().period), -1.0);
-  // The lease of command and presence; status keeps its own 1.5 s.
+  // The lease of presence; commands have none (their deadline hands ownership over), status
+  // keeps its own 1.5 s.
   EXPECT_DOUBLE_EQ(
       seconds(detail::writer_qos(p, topics::kUgvVelocityCmd.info, {}).liveliness().lease_duration),
+      -1.0);
+  EXPECT_DOUBLE_EQ(
+      seconds(
+          detail::writer_qos(p, topics::kObstacleAvoidance.info, {}).liveliness().lease_duration),
       0.5);
   EXPECT_DOUBLE_EQ(
       seconds(
@@ -133,8 +138,8 @@ TEST(QosSettingsDds, DifferentSettingsAreAMismatchNotSilence) {
     Participant& a = *a_owner;
     const auto b_owner = make("qos_lease_r", "");
     Participant& b = *b_owner;
-    Reader<UgvVelocityCommand> reader(b, topics::kUgvVelocityCmd);
-    Writer<UgvVelocityCommand> writer(a, topics::kUgvVelocityCmd);
+    Reader<ObstacleAvoidance> reader(b, topics::kObstacleAvoidance);
+    Writer<ObstacleAvoidance> writer(a, topics::kObstacleAvoidance);
     EXPECT_TRUE(eventually([&] { return writer.incompatible() >= 1; }));
     EXPECT_EQ(writer.matched(), 0);
   }

@@ -1,8 +1,9 @@
 // `coopctl scale` on a small team: N = 4 UGVs in real time, a few seconds, with simple discovery
 // (and a discovery server when fast-discovery-server is installed). The figures of its JSON must
 // be sane: every agent of the plan found and fully matched (discovery time > 0 and bounded by the
-// settle timeout), PSS and threads read for every process, CPU measured, no stream lost samples,
-// every periodic stream present. No speed is asserted. Bad options exit 2.
+// settle timeout), PSS and threads read for every process, CPU measured, losses counted per
+// stream and reflected in the exit code, every periodic stream present. No speed is asserted. Bad
+// options exit 2.
 #include <unistd.h>
 
 #include <chrono>
@@ -53,7 +54,9 @@ TEST(Scale, SmallRealtimeTeamGivesSaneFigures) {
                  "--out", out, "--json", json});
   const auto rc = scale.wait(300s);
   ASSERT_TRUE(rc.has_value()) << "coopctl scale did not finish";
-  ASSERT_EQ(*rc, 0) << scale.stdout_text() << scale.stderr_text();
+  // 0: every run matched every agent and lost nothing; 4: a run lost samples (a figure of the
+  // machine's load, checked against the JSON below); anything else is a failure of the tool.
+  ASSERT_TRUE(*rc == 0 || *rc == 4) << *rc << scale.stdout_text() << scale.stderr_text();
 
   Struct doc;
   ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(read_file(json), &doc).ok());
@@ -61,6 +64,7 @@ TEST(Scale, SmallRealtimeTeamGivesSaneFigures) {
   // simple discovery, then (with fast-discovery-server installed) a discovery server
   ASSERT_GE(runs.values_size(), 1);
   EXPECT_EQ(text(runs.values(0).struct_value(), "discovery_mode"), "simple");
+  bool any_lost = false;
   for (const Value& r : runs.values()) {
     const Struct& run = r.struct_value();
     SCOPED_TRACE(text(run, "discovery_mode"));
@@ -102,21 +106,27 @@ TEST(Scale, SmallRealtimeTeamGivesSaneFigures) {
     EXPECT_GT(number(run, "cpu_team_pct"), 0.0);
     EXPECT_GE(number(run, "cpu_all_pct"), number(run, "cpu_team_pct"));
 
-    // No stream lost a sample, and every periodic stream of the team was there.
-    EXPECT_EQ(number(run, "lost"), 0.0);
+    // Every periodic stream of the team was there; the run's losses are its streams' losses,
+    // and the exit code says whether there were any. (Whether a loaded 2-core machine loses
+    // samples is not asserted: the tool's job is to count them.)
     EXPECT_GE(list(run, "streams").values_size(), 15);
+    double stream_lost = 0.0;
     for (const Value& st : list(run, "streams").values()) {
       const Struct& stream = st.struct_value();
       SCOPED_TRACE(text(stream, "topic"));
-      EXPECT_EQ(number(stream, "lost"), 0.0);
+      EXPECT_GE(number(stream, "lost"), 0.0);
+      stream_lost += number(stream, "lost");
       EXPECT_GE(number(stream, "streams"), number(stream, "expected_streams"));
       EXPECT_GT(number(stream, "samples"), 0.0);
     }
+    EXPECT_EQ(number(run, "lost"), stream_lost);
+    any_lost = any_lost || number(run, "lost") > 0.0;
     const Struct& chain = run.fields().at("chain").struct_value();
     EXPECT_EQ(text(chain, "topic"), "coop/ugv/wheel_cmd");
     EXPECT_GT(number(chain, "samples"), 0.0);
     EXPECT_LE(number(chain, "p50_us"), number(chain, "p99_us"));
   }
+  EXPECT_EQ(*rc, any_lost ? 4 : 0) << "the exit code says whether a run lost samples";
   std::filesystem::remove_all(out);
 }
 

@@ -119,10 +119,10 @@ TEST(Sweep, TinyGridWritesCsvPlotsAndTheCellsQos) {
     EXPECT_LT(num(r, "ep_final"), 0.1);
     EXPECT_GE(num(r, "ep_initial"), 0.0);
     EXPECT_GT(num(r, "records"), 1000.0);
-    // What the team's writers announced in discovery: the cell's reliability, and the lease
-    // (400 ms) and the table's 50 ms deadline on the UGV commands.
+    // What the team's writers announced in discovery: the cell's reliability, the lease (400 ms)
+    // on the UGVs' presence (coop/ugv/oa) and the table's 50 ms deadline on the UGV commands.
     EXPECT_EQ(r.at("probe_camera_reliability"), reliability[k]);
-    EXPECT_NEAR(num(r, "probe_ugv_cmd_lease_ms"), 400.0, 1e-6);
+    EXPECT_NEAR(num(r, "probe_ugv_oa_lease_ms"), 400.0, 1e-6);
     EXPECT_NEAR(num(r, "probe_ugv_cmd_deadline_ms"), 50.0, 1e-6);
     EXPECT_GT(num(r, "probe_writers"), 20.0);
 
@@ -135,7 +135,8 @@ TEST(Sweep, TinyGridWritesCsvPlotsAndTheCellsQos) {
                 std::string::npos)
           << agent << ":\n"
           << log;
-      EXPECT_NE(log.find("command/presence lease 400 ms"), std::string::npos) << agent;
+      EXPECT_NE(log.find("presence (and lockstep command) lease 400 ms"), std::string::npos)
+          << agent;
       EXPECT_EQ(log.find("QoS MISMATCH"), std::string::npos) << agent << ":\n" << log;
     }
     EXPECT_NE(read_file(cell + "/scenario.txtpb").find("camera_hz: 20"), std::string::npos);

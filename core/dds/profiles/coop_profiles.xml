@@ -193,6 +193,11 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
+    <!-- command: no liveliness lease. The 50 ms deadline (topic table) is what hands ownership
+         to the standby (52-62 ms after a kill, FASTDDS-NOTES) and what puts a robot safe; a
+         finite lease added nothing to that and disabled writer-side content filtering, so each
+         UGV agent received and dropped the N - 1 commands of the others (team CPU at N = 10:
+         about 31 % with the lease, 28 % without). Loss of a UGV is detected on `presence`. -->
     <data_writer profile_name="command">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
@@ -207,10 +212,6 @@
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
-        <liveliness>
-          <kind>MANUAL_BY_TOPIC</kind>
-          <lease_duration><sec>0</sec><nanosec>250000000</nanosec></lease_duration>
-        </liveliness>
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
@@ -228,10 +229,6 @@
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
-        <liveliness>
-          <kind>MANUAL_BY_TOPIC</kind>
-          <lease_duration><sec>0</sec><nanosec>250000000</nanosec></lease_duration>
-        </liveliness>
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>

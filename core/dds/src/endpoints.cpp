@@ -51,7 +51,9 @@ bool periodic_profile(const std::string& profile) {
   return profile == "stream" || profile == "command" || profile == "presence";
 }
 
-/// The profiles with a MANUAL_BY_TOPIC liveliness lease the settings change.
+/// The profiles whose MANUAL_BY_TOPIC liveliness lease the settings change, where they have one
+/// (`command` has none in real time: its deadline does that work, see the profiles file; its
+/// lockstep variant has one).
 bool leased_profile(const std::string& profile) {
   return profile == "command" || profile == "presence";
 }
@@ -86,7 +88,8 @@ void apply_settings(Qos& qos, const std::string& profile, const runtime::QosSett
       }
     }
   }
-  if (leased_profile(profile) && s.lease_ms) {
+  if (leased_profile(profile) && s.lease_ms &&
+      qos.liveliness().lease_duration != eprosima::fastrtps::c_TimeInfinite) {
     qos.liveliness().lease_duration = eprosima::fastrtps::Duration_t(*s.lease_ms * 1e-3);
   }
 }

@@ -219,7 +219,8 @@ std::string describe_qos_settings(const QosSettings& in) {
     parts.push_back(*s.deadline_ms == 0.0 ? "no deadlines"
                                           : "deadlines " + fmt(*s.deadline_ms) + " ms");
   }
-  if (s.lease_ms) parts.push_back("command/presence lease " + fmt(*s.lease_ms) + " ms");
+  if (s.lease_ms)
+    parts.push_back("presence (and lockstep command) lease " + fmt(*s.lease_ms) + " ms");
   if (!s.transport.empty()) {
     parts.push_back("transport " + s.transport + " (" + transport_profile(s.transport) + ")");
   }

@@ -1,8 +1,10 @@
 // The statistics of `coopctl latency` and `coopctl bench`: percentiles, sequence gaps (with
-// wraparound, restarts, late samples), inter-arrival jitter, per-topic figures, ddsperf parsing.
+// wraparound, restarts, late samples), inter-arrival jitter, per-topic figures, ddsperf parsing,
+// the bench's record of returns, its stamps and its one-hop and chain tables.
 #include "latency_stats.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -390,6 +392,116 @@ TEST(Bench, RatiosToTheBareProbe) {
   EXPECT_NE(table.find("1.50"), std::string::npos);
   const std::string json = to_json(results, c);
   EXPECT_NE(json.find("\"ratio_to_bare_p50\": 1.5"), std::string::npos);
+}
+
+Result row(const char* impl, int hops, double p50, double p99) {
+  Result r;
+  r.impl = impl;
+  r.qos = "best_effort";
+  r.rate_hz = 100;
+  r.hops = hops;
+  r.ok = true;
+  r.sent = 10;
+  r.received = 9;
+  r.one_way_us.count = 9;
+  r.one_way_us.p50 = p50;
+  r.one_way_us.p99 = p99;
+  r.one_way_us.max = 2 * p99;
+  return r;
+}
+
+TEST(BenchArrivals, KeepsTheFirstReturnOfEachMeasuredSample) {
+  Arrivals a;
+  a.echo(1, 5000);  // before arming: counted as a return, not measured
+  a.arm(10, 3);
+  a.sent(10, 1000);
+  a.sent(11, 2000);  // 12 is never sent
+  a.echo(10, 1500);
+  a.echo(10, 9000);    // a duplicate
+  a.arrived(11, 700);  // a chain's sink: the latency from the stamp
+  a.arrived(12, 300);  // not sent
+  a.echo(13, 4000);    // outside the armed range
+  a.arrived(9, 100);   // before it
+  EXPECT_EQ(a.returns(), 7u);
+  const std::vector<double> us = a.figures_us();
+  ASSERT_EQ(us.size(), 2u);
+  EXPECT_DOUBLE_EQ(us[0], 0.5);
+  EXPECT_DOUBLE_EQ(us[1], 0.7);
+  a.arm(20, 1);  // re-arming forgets the previous measurement
+  EXPECT_TRUE(a.figures_us().empty());
+}
+
+TEST(BenchStamp, SurvivesTheSecondsFieldWithinTwoNanoseconds) {
+  const std::int64_t hundred_days_ns = 100LL * 86400 * 1'000'000'000LL;
+  for (std::int64_t t :
+       {std::int64_t{1}, std::int64_t{123'456'789}, hundred_days_ns + 987'654'321}) {
+    EXPECT_LE(std::llabs(stamp_from_s(stamp_to_s(t)) - t), 2) << t;
+  }
+  // A latency is a difference of two stamps: 250 us stays 250 us at 100 days of uptime.
+  const std::int64_t t0 = hundred_days_ns + 1;
+  EXPECT_NEAR(
+      static_cast<double>(stamp_from_s(stamp_to_s(t0 + 250'000)) - stamp_from_s(stamp_to_s(t0))),
+      250'000.0, 4.0);
+}
+
+TEST(Bench, ChainRowsAreASectionOfTheirOwnWithRatiosToTheBareChain) {
+  const std::vector<Result> results = {row("fastdds_bare", 1, 20, 100), row("coop", 1, 25, 100),
+                                       row("fastdds_bare", kChainHops, 200, 400),
+                                       row("coop", kChainHops, 300, 200)};
+  const Result* bare_chain = find_result(results, "fastdds_bare", "best_effort", 100, kChainHops);
+  ASSERT_NE(bare_chain, nullptr);
+  EXPECT_DOUBLE_EQ(bare_chain->one_way_us.p50, 200.0);
+  EXPECT_DOUBLE_EQ(find_result(results, "fastdds_bare", "best_effort", 100)->one_way_us.p50, 20.0);
+  Conditions c;
+  c.payload_bytes = 256;
+
+  const std::string table = format_table(results, c);
+  const auto section = table.find("chain (4 hops)");
+  ASSERT_NE(section, std::string::npos) << table;
+  EXPECT_NE(table.find("3 relay processes"), std::string::npos) << table;
+  const auto one_hop_ratio = table.find("1.25");  // coop / bare, one hop
+  ASSERT_NE(one_hop_ratio, std::string::npos) << table;
+  EXPECT_LT(one_hop_ratio, section) << table;
+  // The chain's coop row: p50 300 / 200 and p99 200 / 400, against the bare chain, not the hop.
+  const auto chain_row = table.find("300.0", section);
+  ASSERT_NE(chain_row, std::string::npos) << table;
+  const std::string line = table.substr(chain_row, table.find('\n', chain_row) - chain_row);
+  EXPECT_NE(line.find("1.50"), std::string::npos) << line;
+  EXPECT_NE(line.find("0.50"), std::string::npos) << line;
+  EXPECT_NE(table.find("       9      1 |", section), std::string::npos) << table;  // lost
+
+  const std::string json = to_json(results, c);
+  const auto chain = json.find("\"chain\": [");
+  ASSERT_NE(chain, std::string::npos) << json;
+  EXPECT_LT(json.find("\"results\": ["), chain);
+  EXPECT_LT(json.find("\"ratio_to_bare_p50\": 1.25"), chain) << json;
+  EXPECT_EQ(json.find("\"hops\""), json.find("\"hops\": 4", chain)) << json;  // chain rows only
+  EXPECT_NE(json.find("\"ratio_to_bare_p50\": 1.5, \"ratio_to_bare_p99\": 0.5", chain),
+            std::string::npos)
+      << json;
+  EXPECT_EQ(json.find("\"rtt_us\"", chain), std::string::npos) << json;  // no round trip there
+}
+
+TEST(Bench, WithoutChainRowsThereIsNoChainSection) {
+  const std::vector<Result> results = {row("fastdds_bare", 1, 20, 100), row("coop", 1, 25, 100)};
+  Conditions c;
+  EXPECT_EQ(format_table(results, c).find("chain ("), std::string::npos);
+  EXPECT_NE(to_json(results, c).find("\"chain\": []"), std::string::npos) << to_json(results, c);
+}
+
+TEST(Bench, AChainLeftOutIsReportedNotMeasured) {
+  std::vector<Result> results = {row("fastdds_bare", 1, 20, 100),
+                                 row("coop", kChainHops, 300, 200)};
+  results[1].ok = false;
+  results[1].note = "--no-chain";
+  Conditions c;
+  const std::string table = format_table(results, c);
+  const auto section = table.find("chain (4 hops)");
+  ASSERT_NE(section, std::string::npos) << table;
+  EXPECT_NE(table.find("not measured: --no-chain", section), std::string::npos) << table;
+  const std::string json = to_json(results, c);
+  EXPECT_NE(json.find("\"ok\": false", json.find("\"chain\": [")), std::string::npos) << json;
+  EXPECT_NE(json.find("\"ratio_to_bare_p50\": null"), std::string::npos) << json;
 }
 
 }  // namespace

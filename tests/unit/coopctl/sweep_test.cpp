@@ -306,7 +306,7 @@ std::vector<CellResult> two_results() {
     out[k].probe.ran = true;
     out[k].probe.camera_reliability = k == 0 ? "best_effort" : "reliable";
     out[k].probe.ugv_cmd_deadline_ms = 50;
-    out[k].probe.ugv_cmd_lease_ms = 250;
+    out[k].probe.ugv_oa_lease_ms = 250;
   }
   return out;
 }

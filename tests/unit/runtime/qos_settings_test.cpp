@@ -105,7 +105,8 @@ TEST(QosSettings, TransportsMapToTheParticipantProfiles) {
 TEST(QosSettings, DescriptionSaysWhatChanges) {
   const std::string d =
       describe_qos_settings(parse_qos_settings("reliability=reliable,depth=8,lease_ms=500"));
-  EXPECT_EQ(d, "periodic streams reliable keep-last 8, command/presence lease 500 ms");
+  EXPECT_EQ(d,
+            "periodic streams reliable keep-last 8, presence (and lockstep command) lease 500 ms");
 }
 
 TEST(QosSettings, DeadlineRule) {
