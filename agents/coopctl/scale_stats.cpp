@@ -340,7 +340,7 @@ std::optional<double> nominal_rate_hz(const std::string& topic, const scenario::
   // The robot agents' loops: UGV 100 Hz, UAV 250 Hz (100 Hz in ideal kinematics); the weighting
   // broadcaster 100 Hz.
   if (topic == "coop/ugv/odometry") return r.has_encoder_hz() ? r.encoder_hz() : 100.0;
-  if (topic == "coop/ugv/oa") return 100.0;
+  if (topic == "coop/ugv/oa") return r.has_oa_hz() ? std::min(r.oa_hz(), 100.0) : 100.0;
   if (topic == "coop/weighting/gain") return 100.0;
   if (topic == "coop/uav/rotor_cmd") return ideal ? std::nullopt : std::optional<double>(250.0);
   if (topic == "coop/ugv/wheel_cmd") return ideal ? std::nullopt : std::optional<double>(100.0);

@@ -165,6 +165,7 @@ std::vector<ProcessSpec> plan_team(const scenario::Scenario& s, const LaunchOpti
         "--y",  fmt(u.position_m().y()), "--heading", fmt(u.heading_rad())};
     if (ideal) extra.push_back("--ideal-kinematics");
     if (!s.oa_policy().empty()) extra.insert(extra.end(), {"--oa-policy", s.oa_policy()});
+    if (s.rates().has_oa_hz()) extra.insert(extra.end(), {"--oa-rate", fmt(s.rates().oa_hz())});
     if (lockstep) extra.insert(extra.end(), {"--lockstep-after", primary});
     add({name, "ugv", {bin + "agents/ugv/coop_ugv"}, true}, extra);
     lockstep_agents.push_back(name);

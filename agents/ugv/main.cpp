@@ -57,6 +57,10 @@ int main(int argc, char** argv) {
                "mode) instead of wheel speeds",
                &options.ideal_kinematics);
   opt.add("rate", "control step rate, Hz", &options.rate_hz);
+  opt.add("oa-rate",
+          "publish v_oa on coop/ugv/oa at most this often, Hz (0: every step; the robot itself "
+          "applies v_oa at every step either way)",
+          &options.oa_rate_hz);
   opt.add("command-timeout", "a command older than this (when its valid_for_s is 0) is stale, s",
           &c.command_timeout_s);
   opt.add("oa-influence", "rho_0: clearance below which v_oa acts, m", &c.oa.influence_m);

@@ -12,6 +12,7 @@
 #include "coop/dds/reader.hpp"
 #include "coop/dds/step_driver.hpp"
 #include "coop/dds/writer.hpp"
+#include "coop/runtime/decimator.hpp"
 #include "ugv_translate.hpp"
 
 namespace coop::ugv {
@@ -196,6 +197,10 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
   StateReporter state(ctx);
   // One step and its actuation (and odometry when new); the loop's steps (not `reactive`) also
   // publish v_oa and the state. Under `mutex`.
+  runtime::Decimator oa_gate(options.oa_rate_hz);  // v_oa's rate on the wire (--oa-rate)
+  if (options.oa_rate_hz > 0.0 && options.oa_rate_hz < options.rate_hz) {
+    spdlog::info("v_oa published at {} Hz (every step applies it on board)", options.oa_rate_hz);
+  }
   const auto step_and_publish = [&](double now_s, bool reactive) {
     const DriverOutput& out = driver.step(now_s);
     ctx.count_stale(driver.stale_events() - stale_seen);
@@ -218,9 +223,11 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
     if (reactive) {
       return;
     }
-    to_idl(out, id, now_s, oa_msg);
-    oa_msg.header().origin(out.scan_fresh ? scan_origin : coop::Origin{});
-    oa_writer.write(oa_msg);
+    if (oa_gate.due(now_s)) {
+      to_idl(out, id, now_s, oa_msg);
+      oa_msg.header().origin(out.scan_fresh ? scan_origin : coop::Origin{});
+      oa_writer.write(oa_msg);
+    }
     state.report(out);
   };
   // Cleared before step_and_publish goes out of scope (the command reader outlives it).

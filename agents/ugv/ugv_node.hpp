@@ -11,6 +11,7 @@ namespace coop::ugv {
 struct UgvAgentOptions {
   DriverConfig config;
   double rate_hz = 100.0;         ///< control step rate (sim time in lockstep)
+  double oa_rate_hz = 0.0;        ///< coop/ugv/oa publication rate (0: every step)
   bool ideal_kinematics = false;  ///< publish v_G + v_oa on coop/sim/ugv_velocity, not wheels
   Eigen::Vector2d start_m = Eigen::Vector2d::Zero();  ///< start feature point, W (logged only)
 };

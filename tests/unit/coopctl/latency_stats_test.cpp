@@ -303,7 +303,8 @@ TEST(Collector, FirstDerivedSampleOfEachOriginPerKey) {
     }
     c.add("coop/ugv/wheel_cmd", derived(key, ++seq, 8, 33'000'000, 33'500'000));
   }
-  const TopicFigures* f = c.report().find("coop/ugv/wheel_cmd");
+  const Report report = c.report();  // find() points into it
+  const TopicFigures* f = report.find("coop/ugv/wheel_cmd");
   ASSERT_NE(f, nullptr);
   EXPECT_EQ(f->derived, 8U);
   EXPECT_EQ(f->e2e_first_us.count, 4U);           // frames 7 and 8, robots 1 and 2

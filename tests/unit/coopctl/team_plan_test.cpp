@@ -45,6 +45,24 @@ TEST(TeamPlan, EveryRoleOnceAndOneUgvAgentPerRobot) {
   }
 }
 
+TEST(TeamPlan, TheScenariosVoaRateGoesToEveryUgvAgentAndOnlyWhenSet) {
+  scenario::Scenario s = team(2, false);
+  for (const auto& p : plan_team(s, options())) {
+    EXPECT_EQ(std::find(p.argv.begin(), p.argv.end(), "--oa-rate"), p.argv.end()) << p.name;
+  }
+  s.mutable_rates()->set_oa_hz(30.0);
+  int ugvs = 0;
+  for (const auto& p : plan_team(s, options())) {
+    if (p.role == "ugv") {
+      ++ugvs;
+      EXPECT_TRUE(has(p, "--oa-rate", "30")) << p.name;
+    } else {
+      EXPECT_EQ(std::find(p.argv.begin(), p.argv.end(), "--oa-rate"), p.argv.end()) << p.name;
+    }
+  }
+  EXPECT_EQ(ugvs, 2);
+}
+
 TEST(TeamPlan, LockstepWiresTheChainAndTheSimulatorWaitsForEveryAgent) {
   const auto plan = plan_team(team(2, true), options());
   for (const auto& p : plan) {
