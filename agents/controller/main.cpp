@@ -15,23 +15,14 @@
 #include "coop/dds/reader.hpp"
 #include "coop/dds/step_driver.hpp"
 #include "coop/dds/writer.hpp"
+#include "coop/runtime/clear_on_exit.hpp"
+#include "coop/runtime/options.hpp"
 #include "coop/scenario/scenario.hpp"
 #include "mission_io.hpp"
 
 namespace {
 
 using coop::controller::ControllerCore;
-
-std::vector<std::uint32_t> parse_ids(const std::string& text) {
-  std::vector<std::uint32_t> ids;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');) {
-    if (!item.empty()) {
-      ids.push_back(static_cast<std::uint32_t>(std::stoul(item)));
-    }
-  }
-  return ids;
-}
 
 coop::controller::OaWriters::Key writer_key(const eprosima::fastrtps::rtps::InstanceHandle_t& h) {
   coop::controller::OaWriters::Key k{};
@@ -181,7 +172,7 @@ int main(int argc, char** argv) {
                             "virtual level camera",
                             &real_camera);
   return runner.run(argc, argv, [&](coop::dds::AgentContext& ctx) {
-    config.team_ids = parse_ids(ugv_ids);
+    config.team_ids = coop::runtime::parse_id_list(ugv_ids, "--ugv-ids");
     config.virtual_level_camera = !real_camera;
     config.control.capacity = config.team_ids.size();
     config.gain_from_earlier_ticks = ctx.lockstep();
@@ -367,14 +358,7 @@ int main(int argc, char** argv) {
       status.write(status_msg);
     };
     // Cleared before run_cycle goes out of scope (the estimate reader outlives it).
-    struct ClearOnExit {
-      std::mutex& mutex;
-      std::function<void()>& fn;
-      ~ClearOnExit() {
-        std::lock_guard<std::mutex> lock(mutex);
-        fn = nullptr;
-      }
-    } clear_on_exit{mutex, on_new_estimate};
+    coop::runtime::ClearOnExit clear_on_exit{mutex, on_new_estimate};
     if (!ctx.lockstep()) {
       // The loop keeps looking at --rate for a stale estimate; in lockstep the StepDriver
       // protocol alone decides when a cycle runs.

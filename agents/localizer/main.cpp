@@ -15,6 +15,7 @@
 #include "coop/dds/reader.hpp"
 #include "coop/dds/step_driver.hpp"
 #include "coop/dds/writer.hpp"
+#include "coop/runtime/options.hpp"
 #include "input_watch.hpp"
 #include "localizer.hpp"
 #include "translate.hpp"
@@ -74,7 +75,7 @@ int main(int argc, char** argv) {
   opt.add("stale-timeout", "an input silent this long is stale, s", &stale_timeout_s);
 
   return runner.run(argc, argv, [&](coop::dds::AgentContext& ctx) {
-    config.ugv_ids = coop::localizer::parse_ids(ugv_ids);
+    config.ugv_ids = coop::runtime::parse_id_list(ugv_ids, "--ugv-ids");
     if (!camera_rotation.empty()) {
       const auto r = coop::localizer::parse_numbers(camera_rotation, 9, "--camera-rotation");
       config.R_BC = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(r.data());

@@ -120,20 +120,6 @@ void to_idl(const Estimates& in, coop::RelativeEstimates& out) {
   }
 }
 
-std::vector<std::uint32_t> parse_ids(const std::string& csv) {
-  std::vector<std::uint32_t> ids;
-  for (const std::string& item : split(csv)) {
-    char* end = nullptr;
-    const unsigned long long v = std::strtoull(item.c_str(), &end, 10);
-    if (item.empty() || item[0] == '-' || end == nullptr || *end != '\0' ||
-        v > std::numeric_limits<std::uint32_t>::max()) {
-      throw std::invalid_argument("--ugv-ids: '" + item + "' is not a robot id");
-    }
-    ids.push_back(static_cast<std::uint32_t>(v));
-  }
-  return ids;
-}
-
 std::vector<double> parse_numbers(const std::string& csv, std::size_t count, const char* what) {
   std::vector<double> out;
   for (const std::string& item : split(csv)) {

@@ -24,8 +24,6 @@ coop::TrackStatus to_idl(TrackStatus status);
 /// Fills every field of `out` except the header (the caller sets sim time and origin).
 void to_idl(const Estimates& in, coop::RelativeEstimates& out);
 
-/// Parses "1,2,3,4" into robot ids; throws std::invalid_argument naming the bad item.
-std::vector<std::uint32_t> parse_ids(const std::string& csv);
 /// Parses `count` comma-separated finite numbers; throws std::invalid_argument naming `what`.
 std::vector<double> parse_numbers(const std::string& csv, std::size_t count, const char* what);
 

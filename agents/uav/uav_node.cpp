@@ -11,6 +11,7 @@
 #include "coop/dds/reader.hpp"
 #include "coop/dds/step_driver.hpp"
 #include "coop/dds/writer.hpp"
+#include "coop/runtime/clear_on_exit.hpp"
 #include "uav_translate.hpp"
 
 namespace coop::uav {
@@ -81,16 +82,6 @@ class StateReporter {
   const char* detail_ = nullptr;
 };
 
-/// Clears a reader's reaction before what it calls goes out of scope (the reader outlives it).
-struct ClearOnExit {
-  std::mutex& mutex;
-  std::function<void()>& fn;
-  ~ClearOnExit() {
-    std::lock_guard<std::mutex> lock(mutex);
-    fn = nullptr;
-  }
-};
-
 int run_dynamic(dds::AgentContext& ctx, const UavAgentOptions& options) {
   std::mutex mutex;
   Autopilot autopilot(options.config);  // refuses a bad parameter, naming it
@@ -158,7 +149,7 @@ int run_dynamic(dds::AgentContext& ctx, const UavAgentOptions& options) {
       state.report(out);
     }
   };
-  ClearOnExit clear_on_exit{mutex, on_command};
+  runtime::ClearOnExit clear_on_exit{mutex, on_command};
   if (!ctx.lockstep()) {  // in lockstep the StepDriver protocol alone decides when to step
     std::lock_guard<std::mutex> lock(mutex);
     on_command = [&] { step_and_publish(driver.sim_time_s(), true); };
@@ -217,7 +208,7 @@ int run_ideal(dds::AgentContext& ctx, const UavAgentOptions& options) {
     }
     writer.write(msg);
   };
-  ClearOnExit clear_on_exit{mutex, on_command};
+  runtime::ClearOnExit clear_on_exit{mutex, on_command};
   if (!ctx.lockstep()) {  // in lockstep the StepDriver protocol alone decides when to forward
     std::lock_guard<std::mutex> lock(mutex);
     on_command = [&] { forward(driver.sim_time_s()); };

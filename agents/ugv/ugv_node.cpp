@@ -12,6 +12,7 @@
 #include "coop/dds/reader.hpp"
 #include "coop/dds/step_driver.hpp"
 #include "coop/dds/writer.hpp"
+#include "coop/runtime/clear_on_exit.hpp"
 #include "coop/runtime/decimator.hpp"
 #include "ugv_translate.hpp"
 
@@ -231,14 +232,7 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
     state.report(out);
   };
   // Cleared before step_and_publish goes out of scope (the command reader outlives it).
-  struct ClearOnExit {
-    std::mutex& mutex;
-    std::function<void()>& fn;
-    ~ClearOnExit() {
-      std::lock_guard<std::mutex> lock(mutex);
-      fn = nullptr;
-    }
-  } clear_on_exit{mutex, on_command};
+  runtime::ClearOnExit clear_on_exit{mutex, on_command};
   if (!ctx.lockstep()) {  // in lockstep the StepDriver protocol alone decides when to step
     std::lock_guard<std::mutex> lock(mutex);
     on_command = [&] { step_and_publish(step_driver.sim_time_s(), true); };

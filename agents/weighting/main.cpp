@@ -2,7 +2,6 @@
 // w_G = 1 + k_oa max_i |v_oa,i| on coop/weighting/gain at --rate. k_oa follows the mission.
 #include <mutex>
 #include <set>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -13,23 +12,9 @@
 #include "coop/dds/reader.hpp"
 #include "coop/dds/step_driver.hpp"
 #include "coop/dds/writer.hpp"
+#include "coop/runtime/options.hpp"
 #include "mission_io.hpp"
 #include "weighting_gain.hpp"
-
-namespace {
-
-std::vector<std::uint32_t> parse_ids(const std::string& text) {
-  std::vector<std::uint32_t> ids;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');) {
-    if (!item.empty()) {
-      ids.push_back(static_cast<std::uint32_t>(std::stoul(item)));
-    }
-  }
-  return ids;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   coop::dds::AgentRunner runner("coop_weighting", "weighting",
@@ -46,7 +31,8 @@ int main(int argc, char** argv) {
                        "refused (default: every id is taken)",
                        &ugv_ids);
   return runner.run(argc, argv, [&](coop::dds::AgentContext& ctx) {
-    coop::weighting::WeightingGainBroadcaster core(k_oa, stale_s, parse_ids(ugv_ids));
+    coop::weighting::WeightingGainBroadcaster core(
+        k_oa, stale_s, coop::runtime::parse_id_list(ugv_ids, "--ugv-ids"));
     core.set_only_earlier_terms(ctx.lockstep());  // deterministic lockstep (see the header)
     std::mutex mutex;
     std::set<std::uint32_t> warned_ids;

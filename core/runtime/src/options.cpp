@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <sstream>
 
 namespace coop::runtime {
@@ -144,6 +145,25 @@ std::string OptionParser::usage() const {
   }
   out << "  --help\n      print this text\n";
   return out.str();
+}
+
+std::vector<std::uint32_t> parse_id_list(const std::string& csv, const std::string& option) {
+  std::vector<std::uint32_t> ids;
+  std::stringstream in(csv);
+  for (std::string item; std::getline(in, item, ',');) {
+    const auto b = item.find_first_not_of(" \t");
+    const auto e = item.find_last_not_of(" \t");
+    item = b == std::string::npos ? std::string() : item.substr(b, e - b + 1);
+    char* end = nullptr;
+    errno = 0;
+    const unsigned long long v = std::strtoull(item.c_str(), &end, 10);
+    if (item.empty() || item[0] == '-' || item[0] == '+' || end == nullptr || *end != '\0' ||
+        errno == ERANGE || v > std::numeric_limits<std::uint32_t>::max()) {
+      throw OptionError(option + ": '" + item + "' is not a robot id");
+    }
+    ids.push_back(static_cast<std::uint32_t>(v));
+  }
+  return ids;
 }
 
 }  // namespace coop::runtime

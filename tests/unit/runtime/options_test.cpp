@@ -103,5 +103,23 @@ TEST(OptionParser, DuplicateRegistrationIsAProgrammingError) {
   EXPECT_THROW(parser.add("x", "", &a), std::logic_error);
 }
 
+TEST(ParseIdList, ReadsIdsWithBlanksAndNothingFromAnEmptyText) {
+  EXPECT_EQ(parse_id_list("1,2, 4 ", "--ugv-ids"), (std::vector<std::uint32_t>{1, 2, 4}));
+  EXPECT_TRUE(parse_id_list("", "--ugv-ids").empty());
+  EXPECT_EQ(parse_id_list("4294967295", "--ugv-ids"), (std::vector<std::uint32_t>{4294967295u}));
+}
+
+TEST(ParseIdList, NamesTheOptionAndTheItemThatIsNotAnId) {
+  for (const char* bad : {"1,x", "1,,2", "-1", "+3", "2.5", "4294967296", "99999999999999999999"}) {
+    try {
+      parse_id_list(bad, "--ugv-ids");
+      ADD_FAILURE() << bad << " was taken";
+    } catch (const OptionError& e) {
+      EXPECT_NE(std::string(e.what()).find("--ugv-ids: '"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("is not a robot id"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace coop::runtime

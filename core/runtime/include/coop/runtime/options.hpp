@@ -3,6 +3,7 @@
 /// common options (--domain, --profile, --log-level, --name, ...) and report errors alike.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <stdexcept>
@@ -53,5 +54,9 @@ class OptionParser {
   std::vector<std::string> order_;
   std::vector<std::string> positional_;
 };
+
+/// A comma-separated list of robot ids ("1,2,4", blanks around items allowed; "" is no id).
+/// Throws OptionError naming `option` and the item that is not a decimal 32-bit id.
+std::vector<std::uint32_t> parse_id_list(const std::string& csv, const std::string& option);
 
 }  // namespace coop::runtime
