@@ -47,9 +47,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string write_scenario(const std::string& tag, const std::string& text) {
-  const std::string path = "/tmp/coop-bad-input-" + tag + "-" + std::to_string(getpid()) + ".txtpb";
-  std::ofstream(path) << text;
-  return path;
+  return coop::testing::write_scenario_file("bad-input-" + tag, text);
 }
 
 const char* kIdeal = R"(name: "bad_input_ideal"

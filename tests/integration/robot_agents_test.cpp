@@ -33,9 +33,7 @@ namespace {
 using namespace std::chrono_literals;
 
 std::string write_file(const std::string& name, const std::string& text) {
-  const std::string path = "/tmp/coop-robots-" + name + "-" + std::to_string(getpid()) + ".txtpb";
-  std::ofstream(path) << text;
-  return path;
+  return coop::testing::write_scenario_file("robots-" + name, text);
 }
 
 // Dynamic mode: noisy sensors, gusty wind, a cylinder ahead of UGV 1.

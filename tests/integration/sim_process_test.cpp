@@ -19,9 +19,7 @@ std::string sim() { return bin("sim/app/coop_sim"); }
 std::string dump() { return bin("tests/integration/truth_dump"); }
 
 std::string write_scenario(const std::string& name, const std::string& text) {
-  const std::string path = "/tmp/coop-" + name + "-" + std::to_string(getpid()) + ".txtpb";
-  std::ofstream(path) << text;
-  return path;
+  return coop::testing::write_scenario_file(name, text);
 }
 
 const char* kWindy = R"(name: "windy"

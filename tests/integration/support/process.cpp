@@ -104,6 +104,12 @@ std::string read_file(const std::string& path) {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
+std::string write_scenario_file(const std::string& tag, const std::string& text) {
+  const std::string path = "/tmp/coop-" + tag + "-" + std::to_string(getpid()) + ".txtpb";
+  std::ofstream(path) << text;
+  return path;
+}
+
 namespace {
 /// Pids whose command line contains `needle` (and not `except`, when given).
 std::vector<pid_t> processes_with(const std::string& needle, const std::string& except) {

@@ -45,6 +45,10 @@ int unique_domain();
 /// The whole content of a file (binary-safe); empty if it cannot be read.
 std::string read_file(const std::string& path);
 
+/// Writes `text` to /tmp/coop-<tag>-<pid>.txtpb (a scenario for a process under test) and
+/// returns the path.
+std::string write_scenario_file(const std::string& tag, const std::string& text);
+
 /// The pid of the coop process started with `--name NAME --domain DOMAIN`, or -1.
 pid_t find_agent(const std::string& name, int domain);
 
