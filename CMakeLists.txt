@@ -14,6 +14,15 @@ option(COOP_WITH_DDS "Build the DDS layer, the agents and the process-level test
 option(COOP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(COOP_TSAN "Build with ThreadSanitizer" OFF)
 option(COOP_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+# Unity builds: each target's sources compiled a few at a time in one translation unit, so the
+# heavy headers (Fast DDS, spdlog/fmt, Eigen, GoogleTest) are parsed once per batch. About half
+# the build time on this 2-core machine. A file whose file-local names clash with a sibling's
+# is left out of its batch (SKIP_UNITY_BUILD_INCLUSION, next to the target).
+option(COOP_UNITY_BUILD "Compile each target's sources in batches (faster builds)" ON)
+if(COOP_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
 set(COOP_SKIP_DIRS "" CACHE STRING "Source areas to leave out of this build (e.g. \"control;sim\"), for partial builds")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)

@@ -7,7 +7,8 @@ protobuf_generate(TARGET coop_proto LANGUAGE cpp PROTOS ${COOP_PROTO_FILES}
                   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/proto)
 target_include_directories(coop_proto SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/proto)
 target_link_libraries(coop_proto PUBLIC protobuf::libprotobuf)
-set_target_properties(coop_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# protoc's files each define the same file-local tables: never batched.
+set_target_properties(coop_proto PROPERTIES POSITION_INDEPENDENT_CODE ON UNITY_BUILD OFF)
 
 # DDS types: every idl/*.idl compiled by fastddsgen into one library.
 if(COOP_WITH_DDS)

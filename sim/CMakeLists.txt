@@ -10,6 +10,9 @@ add_library(coop_sim_model STATIC
   src/wind.cpp
   src/world.cpp
   src/world_config.cpp)
+# Unity batches: these define their own file-local pi constants.
+set_source_files_properties(src/sensors.cpp src/ugv.cpp src/wind.cpp src/world_config.cpp
+                            PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(coop_sim_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(coop_sim_model PUBLIC Eigen3::Eigen)
 coop_project_target(coop_sim_model)

@@ -35,6 +35,9 @@ target_include_directories(coop_coopctl_sweep PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(coop_coopctl_sweep PUBLIC coop_scenario coop_coopctl_latency_stats coop_proto)
 coop_project_target(coop_coopctl_sweep)
 target_sources(coopctl PRIVATE sweep_cmd.cpp ping.cpp)
+# Unity batches: bench.cpp, ping.cpp and sweep_cmd.cpp have file-local helpers of the same names
+# (kPongName, self_exe, spawn, find_in_path).
+set_source_files_properties(bench.cpp ping.cpp sweep_cmd.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(coopctl PRIVATE coop_coopctl_sweep)
 
 # One team over several hosts (issue 9): placement and command-line portability are DDS-free and

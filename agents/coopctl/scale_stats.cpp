@@ -321,7 +321,11 @@ std::optional<double> nominal_rate_hz(const std::string& topic, const scenario::
   const bool ideal = s.ideal_kinematics();
   const double camera = r.has_camera_hz() ? r.camera_hz() : 30.0;
   // The simulator's defaults (sim/include/coop/sim/sensors.hpp), overridden by the scenario.
-  if (topic == "coop/sim/clock") return r.has_tick_hz() ? r.tick_hz() : 100.0;
+  if (topic == "coop/sim/clock") {
+    const double tick = r.has_tick_hz() ? r.tick_hz() : 100.0;
+    const bool realtime = s.time_mode() != scenario::LOCKSTEP;
+    return realtime && r.has_clock_hz() ? std::min(r.clock_hz(), tick) : tick;
+  }
   if (topic == "coop/sim/ground_truth")
     return r.has_ground_truth_hz() ? r.ground_truth_hz() : 100.0;
   if (topic == "coop/uav/imu") return r.has_imu_hz() ? r.imu_hz() : 200.0;

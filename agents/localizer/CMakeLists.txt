@@ -5,6 +5,8 @@ add_library(coop_localizer_core STATIC
   localizer.cpp
   geometry.cpp
   assignment.cpp)
+# Unity batches: the Impl of localizer.cpp holds types of its anonymous namespace.
+set_source_files_properties(localizer.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(coop_localizer_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(coop_localizer_core PUBLIC Eigen3::Eigen)
 coop_project_target(coop_localizer_core)

@@ -6,6 +6,8 @@ add_library(coop_ugv_core STATIC
   driver.cpp
   obstacle_avoidance.cpp
   odometry.cpp)
+# Unity batches: drive.cpp and driver.cpp each have a file-local check_positive().
+set_source_files_properties(driver.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(coop_ugv_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(coop_ugv_core PUBLIC Eigen3::Eigen)
 coop_project_target(coop_ugv_core)

@@ -132,6 +132,15 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
   dds::Writer<coop::ObstacleAvoidance> oa_writer(p, dds::topics::kObstacleAvoidance);
   step_driver.output(odometry_writer);
   step_driver.output(oa_writer);
+  coop::Odometry odometry_msg;
+  // Realtime: odometry goes out as each encoder sample is integrated (one per sample, whenever
+  // the loop's steps fall); lockstep: in the tick's step, where the StepDriver protocol orders it.
+  const bool odometry_on_arrival = !ctx.lockstep();
+  const auto publish_odometry = [&] {
+    to_idl(driver.odometry(), id, odometry_msg);
+    odometry_msg.header().origin(encoder_origin);
+    odometry_writer.write(odometry_msg);
+  };
 
   // Realtime: set before the loop starts; a step on each accepted command, on the reader's
   // thread (under `mutex`), so the wheels act on it now rather than at the next loop tick.
@@ -164,6 +173,9 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
         const InputResult r = driver.set_encoders(from_idl(m));
         if (r == InputResult::kAccepted) {
           encoder_origin = m.header().origin();
+          if (odometry_on_arrival) {
+            publish_odometry();
+          }
         }
         log.note(dds::topics::kEncoders.info.name.data(), m.robot_id(), r);
       },
@@ -192,7 +204,6 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
 
   coop::WheelSpeedCommand wheel_msg;
   coop::UgvVelocityCommand actuation_msg;
-  coop::Odometry odometry_msg;
   coop::ObstacleAvoidance oa_msg;
   std::uint64_t stale_seen = 0;
   StateReporter state(ctx);
@@ -216,10 +227,8 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
       wheel_msg.header().origin(origin);
       wheel_writer->write(wheel_msg);
     }
-    if (out.odometry_new) {
-      to_idl(driver.odometry(), id, odometry_msg);
-      odometry_msg.header().origin(encoder_origin);
-      odometry_writer.write(odometry_msg);
+    if (out.odometry_new && !odometry_on_arrival) {
+      publish_odometry();
     }
     if (reactive) {
       return;

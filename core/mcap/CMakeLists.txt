@@ -11,6 +11,8 @@ add_library(coop_mcap STATIC
 target_include_directories(coop_mcap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(coop_mcap PRIVATE ZLIB::ZLIB)
 set_target_properties(coop_mcap PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Unity batches: cdr.cpp's Impl holds types of its anonymous namespace (-Wsubobject-linkage).
+set_source_files_properties(src/cdr.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 coop_project_target(coop_mcap)
 
 # coop_mcap_dump FILE: channels, counts per topic, first messages; --json for tools and tests.

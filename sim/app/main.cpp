@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
     const coop::sim::WorldConfig config = coop::sim::world_config_from(scenario);
     coop::sim::SimNodeOptions options;
     options.tick_hz = coop::sim::tick_rate_hz(scenario);
+    options.clock_hz = scenario.rates().has_clock_hz() ? scenario.rates().clock_hz() : 0.0;
     options.duration_s = duration_s >= 0.0 ? duration_s : scenario.duration_s();
     options.realtime_factor = realtime_factor;
     options.lockstep_start_timeout_s = start_timeout_s;

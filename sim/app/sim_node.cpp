@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "coop/dds/step_driver.hpp"
+#include "coop/runtime/decimator.hpp"
 #include "coop/runtime/rate_loop.hpp"
 
 namespace coop::sim {
@@ -33,12 +34,16 @@ void to_idl(const Eigen::Quaterniond& q, coop::Quaternion& out) {
 bool finite(double v) { return std::isfinite(v); }
 
 // Plausibility bounds of the actuation inputs: beyond them a sample is absurd and refused.
-constexpr double kMaxUavSpeedM_S = 20.0;     // ideal-kinematics v_A
-constexpr double kMaxYawRateRad_S = 10.0;    // ideal-kinematics yaw rate
-constexpr double kMaxUgvSpeedM_S = 10.0;     // ideal-kinematics v_G + v_oa
-constexpr double kMaxValidForS = 10.0;       // a command's own validity
-constexpr double kMaxCommandLeadS = 1.0;     // stamped this far past the simulator's time
-constexpr std::size_t kMaxLoggedKinds = 64;  // distinct rejection reasons logged
+constexpr double kMaxUavSpeedM_S = 20.0;       // ideal-kinematics v_A
+constexpr double kMaxYawRateRad_S = 10.0;      // ideal-kinematics yaw rate
+constexpr double kMaxUgvSpeedM_S = 10.0;       // ideal-kinematics v_G + v_oa
+constexpr double kMaxValidForS = 10.0;         // a command's own validity
+constexpr double kMaxCommandLeadS = 1.0;       // stamped this far past the simulator's time
+constexpr std::size_t kMaxLoggedKinds = 64;    // distinct rejection reasons logged
+constexpr double kShortestAgentStaleS = 0.05;  // the UAV agent's IMU timeout (agents/uav)
+// Real time: ticks late by up to this much (the process was descheduled on a loaded machine) run
+// at once to keep sim time on the wall clock; a longer lag restarts the schedule (an overrun).
+constexpr double kRealtimeCatchUpS = 0.1;
 
 }  // namespace
 
@@ -54,6 +59,17 @@ SimNode::SimNode(dds::AgentContext& ctx, const WorldConfig& config, const SimNod
   }
   if (!(options_.realtime_factor > 0.0 && options_.realtime_factor <= 1000.0)) {
     throw std::invalid_argument("--realtime-factor must be in (0, 1000]");
+  }
+  if (!(options_.clock_hz >= 0.0 && std::isfinite(options_.clock_hz))) {
+    throw std::invalid_argument("rates.clock_hz must be a finite number > 0 (0: every tick)");
+  }
+  if (options_.clock_hz > 0.0 && options_.clock_hz < options_.tick_hz &&
+      1.0 / options_.clock_hz + 1.0 / options_.tick_hz > kShortestAgentStaleS + 1e-9) {
+    spdlog::warn(
+        "rates.clock_hz {} Hz: a clock period plus a tick exceeds {} s, the shortest input "
+        "timeout of the agents (the UAV's IMU), which judge staleness in sim time carried on "
+        "between clock samples: a stalled simulator may make their inputs look stale",
+        options_.clock_hz, kShortestAgentStaleS);
   }
   auto& p = ctx.participant();
   imu_ = std::make_unique<dds::Writer<coop::Imu>>(p, dds::topics::kImu);
@@ -418,20 +434,26 @@ int SimNode::run() {
 int SimNode::run_realtime() {
   std::uint64_t ticks_since_status = 0;
   const auto status_every = static_cast<std::uint64_t>(std::max(1.0, options_.tick_hz / 2.0));
-  ctx_.run_loop(options_.tick_hz * options_.realtime_factor, [&] {
-    advance_tick();
-    const bool done =
-        options_.duration_s > 0.0 && world_.sim_time_s() + 1e-9 >= options_.duration_s;
-    publish_clock(tick_, !done, {});
-    if (++ticks_since_status >= status_every) {
-      ticks_since_status = 0;
-      update_status();
-    }
-    if (done) {
-      spdlog::info("duration {} s reached", options_.duration_s);
-      ctx_.stop_flag().request();
-    }
-  });
+  runtime::Decimator clock_gate(options_.clock_hz);  // scenario rates { clock_hz }
+  ctx_.run_loop(
+      options_.tick_hz * options_.realtime_factor,
+      [&] {
+        advance_tick();
+        const bool done =
+            options_.duration_s > 0.0 && world_.sim_time_s() + 1e-9 >= options_.duration_s;
+        if (clock_gate.due(world_.sim_time_s()) || done) {
+          publish_clock(tick_, !done, {});
+        }
+        if (++ticks_since_status >= status_every) {
+          ticks_since_status = 0;
+          update_status();
+        }
+        if (done) {
+          spdlog::info("duration {} s reached", options_.duration_s);
+          ctx_.stop_flag().request();
+        }
+      },
+      kRealtimeCatchUpS);
   return 0;
 }
 

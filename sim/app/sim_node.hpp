@@ -27,9 +27,10 @@
 namespace coop::sim {
 
 struct SimNodeOptions {
-  double tick_hz = 100.0;                    ///< clock publication / lockstep granularity
-  double duration_s = 0.0;                   ///< stop after this sim time (0 = run until stopped)
-  double realtime_factor = 1.0;              ///< realtime mode: sim seconds per wall second
+  double tick_hz = 100.0;        ///< clock publication / lockstep granularity
+  double clock_hz = 0.0;         ///< realtime: clock publications per sim s (0: every tick)
+  double duration_s = 0.0;       ///< stop after this sim time (0 = run until stopped)
+  double realtime_factor = 1.0;  ///< realtime mode: sim seconds per wall second
   std::vector<std::string> lockstep_agents;  ///< lockstep: agents the simulator waits for
   double lockstep_start_timeout_s = 60.0;    ///< lockstep: wait for every agent's announcement
 };

@@ -9,7 +9,7 @@ coop_project_target(coop_test_process)
 set(COOP_ISOLATED ${CMAKE_CURRENT_SOURCE_DIR}/isolated.sh)
 
 function(coop_add_dds_test name label)
-  cmake_parse_arguments(ARG "SERIAL" "" "SOURCES;LIBS;DEPENDS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "PARALLEL" "SOURCES;LIBS;DEPENDS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} coop_test_process GTest::gtest
                                         GTest::gtest_main)
@@ -18,13 +18,22 @@ function(coop_add_dds_test name label)
   if(ARG_DEPENDS)
     add_dependencies(${name} ${ARG_DEPENDS})
   endif()
-  # SERIAL: timing-sensitive tests (failover gap, whole-team runs) run alone, not beside others.
+  # SERIAL: timing-sensitive tests (failover gap, real-time team runs) run alone, not beside
+  # others. PARALLEL <gtest filter>: of a SERIAL binary, the cases that do not depend on timing
+  # (lockstep runs: sim time waits for every agent) and may share the machine with other tests.
   set(serial FALSE)
   if(ARG_SERIAL)
     set(serial TRUE)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS ${label} TIMEOUT 300 RUN_SERIAL ${serial})
+  if(ARG_PARALLEL)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${ARG_PARALLEL}"
+                         PROPERTIES LABELS ${label} TIMEOUT 300)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${ARG_PARALLEL}"
+                         PROPERTIES LABELS ${label} TIMEOUT 300 RUN_SERIAL ${serial})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                         PROPERTIES LABELS ${label} TIMEOUT 300 RUN_SERIAL ${serial})
+  endif()
 endfunction()
 
 coop_add_dds_test(dds_topics_test dds SOURCES dds_topics_test.cpp LIBS coop_dds)
@@ -70,7 +79,8 @@ coop_add_dds_test(controller_process_test process SERIAL SOURCES controller_proc
 
 # The robot agents against the simulator: lockstep determinism (dynamic and ideal kinematics),
 # realtime tracking, safe behaviour without commands, start-up failures.
-coop_add_dds_test(robot_agents_test process SERIAL SOURCES robot_agents_test.cpp LIBS coop_dds
+coop_add_dds_test(robot_agents_test process SERIAL PARALLEL "*Lockstep*"
+                  SOURCES robot_agents_test.cpp LIBS coop_dds
                   DEPENDS coop_sim coop_uav coop_ugv truth_dump)
 
 # Bad input never hurts: NaN/Inf, absurd, future-stamped and wrong-id samples on every command
@@ -80,12 +90,15 @@ coop_add_dds_test(bad_input_test process SERIAL SOURCES bad_input_test.cpp LIBS 
                   DEPENDS coop_sim coop_uav coop_ugv coop_controller coop_weighting coop_localizer)
 
 # The whole team through coopctl (label "team": minutes, not seconds).
-coop_add_dds_test(team_test team SERIAL SOURCES team_test.cpp LIBS coop_dds coop_proto
+coop_add_dds_test(team_test team SERIAL
+                  PARALLEL "Team.PaperSim*:Team.*InLockstep*:Team.*Lockstep*:Team.KilledUgv*"
+                  SOURCES team_test.cpp LIBS coop_dds coop_proto
                   DEPENDS coopctl coop_sim coop_controller coop_weighting coop_mission coop_uav
                           coop_ugv coop_localizer coop_record)
 target_compile_definitions(team_test PRIVATE COOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # coopctl topic echo / hz, mission (live, survives a controller restart) and export on a team.
-coop_add_dds_test(coopctl_tools_test team SERIAL SOURCES coopctl_tools_test.cpp
+coop_add_dds_test(coopctl_tools_test team SERIAL PARALLEL "CoopctlTools.ALockstep*"
+                  SOURCES coopctl_tools_test.cpp
                   DEPENDS coopctl coop_sim coop_controller coop_weighting coop_mission coop_uav
                           coop_ugv coop_localizer coop_record)
 target_compile_definitions(coopctl_tools_test PRIVATE COOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -103,7 +116,7 @@ if(TARGET coop_localizer)
 endif()
 
 # `coopctl latency` on a 5 s lockstep recording of the whole team, and bad input (issue 9).
-coop_add_dds_test(latency_process_test process SERIAL SOURCES latency_process_test.cpp
+coop_add_dds_test(latency_process_test process SOURCES latency_process_test.cpp
                   LIBS coop_dds coop_proto
                   DEPENDS coopctl coop_sim coop_controller coop_weighting coop_mission coop_uav
                           coop_ugv coop_localizer coop_record)

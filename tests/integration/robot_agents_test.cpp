@@ -289,8 +289,10 @@ TEST(RobotAgents, RealtimeWithoutCommandsTheUavHoversAndTheUgvsStop) {
   EXPECT_NE(sim.stdout_text().find("UAV stale events 0"), std::string::npos) << sim.stdout_text();
 }
 
-TEST(RobotAgents, RealtimeTeamTracksTheCommands) {
-  const std::string scenario = write_file("realtime-cmd", kDynamic);
+/// The real-time tracking run of RealtimeTeamTracksTheCommands*, on `scenario_text`; checks
+/// that the simulator published its clock at `clock_hz` (sim time).
+void track_commands(const std::string& scenario_text, const std::string& tag, double clock_hz) {
+  const std::string scenario = write_file(tag, scenario_text);
   const int domain = unique_domain();
   const std::string d = std::to_string(domain);
   dds::Participant participant(dds::ParticipantOptions{domain, "", "", "observer"});
@@ -308,6 +310,13 @@ TEST(RobotAgents, RealtimeTeamTracksTheCommands) {
       [&](const coop::AgentStatus& s, const eprosima::fastdds::dds::SampleInfo&) {
         std::lock_guard<std::mutex> lock(mutex);
         status[s.agent().to_string()] = s;
+      });
+  std::size_t clock_samples = 0;
+  dds::Reader<coop::SimClock> clock_reader(
+      participant, dds::topics::kSimClock,
+      [&](const coop::SimClock&, const eprosima::fastdds::dds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        ++clock_samples;
       });
   Commander commander(domain, false);
   Process uav({bin("agents/uav/coop_uav"), "--domain", d, "--status-rate", "10"});
@@ -333,11 +342,28 @@ TEST(RobotAgents, RealtimeTeamTracksTheCommands) {
     EXPECT_EQ(status["ugv_2"].state(), coop::AGENT_RUNNING) << status["ugv_2"].detail().to_string();
     EXPECT_EQ(status["uav"].rejected_inputs(), 0u) << uav.stdout_text();
     EXPECT_EQ(status["ugv_2"].rejected_inputs(), 0u) << ugv.stdout_text();
+    // 5 s of sim time (the observer may miss the first samples while it matches).
+    EXPECT_LE(clock_samples, static_cast<std::size_t>(5.0 * clock_hz) + 1);
+    EXPECT_GE(clock_samples, static_cast<std::size_t>(4.0 * clock_hz));
   }
   for (Process* p : {&uav, &ugv}) {
     p->signal(SIGTERM);
     EXPECT_EQ(p->wait(2s).value_or(-1), 0) << p->stdout_text() << p->stderr_text();
   }
+  // The robots' commands stayed fresh in the simulator's time: the agents' sim time, carried on
+  // between clock samples, kept up with it.
+  EXPECT_NE(sim.stdout_text().find("UAV stale events 0, UGV stale events 0"), std::string::npos)
+      << sim.stdout_text();
+}
+
+TEST(RobotAgents, RealtimeTeamTracksTheCommands) {
+  track_commands(kDynamic, "realtime-cmd", 100.0);
+}
+
+// The large-team rates (scenario rates { clock_hz }): the simulator's clock at 50 Hz, the
+// agents carry sim time on between its samples (and no input goes stale when it stops).
+TEST(RobotAgents, RealtimeTeamTracksTheCommandsWithAFiftyHertzClock) {
+  track_commands(std::string(kDynamic) + "rates { clock_hz: 50 }\n", "realtime-clock50", 50.0);
 }
 
 TEST(RobotAgents, UgvWithoutIdFailsAtStartUp) {

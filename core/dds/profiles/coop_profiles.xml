@@ -53,6 +53,12 @@
       <transport_descriptor>
         <transport_id>coop_shm</transport_id>
         <type>SHM</type>
+        <!-- A participant's shared-memory port queues the samples sent to it until its receive
+             thread takes them; when the queue is full, best-effort samples are dropped. The
+             default 512 overflowed at the recorder of a 30-UGV team (about 9600 samples/s: a
+             descheduling of 50 ms fills it; 923 samples lost in 10 s). 1024 lost none in the
+             same runs and costs about 0.2-0.6 MB of PSS per process (README "Performance"). -->
+        <port_queue_capacity>1024</port_queue_capacity>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>coop_udp_loopback</transport_id>

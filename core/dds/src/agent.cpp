@@ -59,8 +59,9 @@ AgentContext::~AgentContext() {
   }
 }
 
-void AgentContext::run_loop(double rate_hz, const std::function<void()>& fn) {
-  runtime::RateLoop loop(rate_hz);
+void AgentContext::run_loop(double rate_hz, const std::function<void()>& fn,
+                            double max_catch_up_s) {
+  runtime::RateLoop loop(rate_hz, max_catch_up_s);
   while (loop.wait_next(stop_)) {
     fn();
     overruns_.store(loop.overruns());

@@ -58,9 +58,7 @@ StepDriver::StepDriver(AgentContext& ctx, double rate_hz)
       ctx.participant(), topics::kSimClock,
       [this](const SimClock& c, const eprosima::fastdds::dds::SampleInfo&) {
         std::lock_guard<std::mutex> lock(mutex_);
-        last_clock_sim_s_ = c.header().sim_time_s();
-        last_tick_s_ = c.tick_s();
-        last_clock_wall_ns_ = runtime::wall_time_ns();
+        clock_.on_sample(c.header().sim_time_s(), c.tick_s(), runtime::wall_time_ns());
         if (lockstep_) {
           ticks_queue_.push_back(
               {c.tick(), c.header().sim_time_s(), c.tick_s(), to_marks(c.marks())});
@@ -94,14 +92,10 @@ StepDriver::~StepDriver() = default;
 
 double StepDriver::sim_time_s() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (last_clock_sim_s_ < 0.0) {
+  if (!clock_.known()) {
     return 0.0;
   }
-  if (lockstep_) {
-    return last_clock_sim_s_;
-  }
-  const double since = static_cast<double>(runtime::wall_time_ns() - last_clock_wall_ns_) * 1e-9;
-  return last_clock_sim_s_ + std::min(std::max(since, 0.0), 2.0 * last_tick_s_);
+  return lockstep_ ? clock_.last_sim_s() : clock_.now(runtime::wall_time_ns());
 }
 
 void StepDriver::run(const std::function<void(double)>& step, bool require_clock) {
@@ -116,9 +110,8 @@ void StepDriver::run_realtime(const std::function<void(double)>& step, bool requ
   if (require_clock) {
     std::unique_lock<std::mutex> lock(mutex_);
     bool warned = false;
-    while (last_clock_sim_s_ < 0.0 && !ctx_.stop_requested()) {
-      if (!cv_.wait_for(lock, std::chrono::seconds(2),
-                        [this] { return last_clock_sim_s_ >= 0.0; }) &&
+    while (!clock_.known() && !ctx_.stop_requested()) {
+      if (!cv_.wait_for(lock, std::chrono::seconds(2), [this] { return clock_.known(); }) &&
           !warned) {
         spdlog::warn("waiting for {} (is coop_sim running on this domain?)",
                      topics::kSimClock.info.name);

@@ -6,12 +6,18 @@
 
 namespace coop::runtime {
 
-RateLoop::RateLoop(double rate_hz) {
+RateLoop::RateLoop(double rate_hz, double max_catch_up_s) {
   if (!std::isfinite(rate_hz) || rate_hz <= 0.0 || rate_hz > 1e6) {
     throw std::invalid_argument("rate_hz must be in (0, 1e6], got " + std::to_string(rate_hz));
   }
+  if (!std::isfinite(max_catch_up_s) || max_catch_up_s < 0.0 || max_catch_up_s > 60.0) {
+    throw std::invalid_argument("max_catch_up_s must be in [0, 60], got " +
+                                std::to_string(max_catch_up_s));
+  }
   period_ =
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
+  max_catch_up_ =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(max_catch_up_s));
 }
 
 bool RateLoop::wait_next(StopFlag& stop) {
@@ -22,8 +28,12 @@ bool RateLoop::wait_next(StopFlag& stop) {
   } else {
     next_ += period_;
     if (now > next_) {
-      ++overruns_;
-      next_ = now;
+      if (now - next_ <= max_catch_up_) {
+        ++caught_up_;  // runs at once: wait_until(next_) does not sleep
+      } else {
+        ++overruns_;
+        next_ = now;
+      }
     }
   }
   if (stop.wait_until(next_)) {

@@ -265,6 +265,19 @@ TEST(NominalRate, FollowsTheScenarioAndItsKinematics) {
   EXPECT_FALSE(scale::nominal_rate_hz("coop/ugv/wheel_cmd", s).has_value());
 }
 
+TEST(NominalRate, ClockFollowsClockHzInRealTimeOnlyAndNeverBeatsTheTick) {
+  coop::scenario::Scenario s;
+  s.set_time_mode(coop::scenario::REALTIME);
+  EXPECT_DOUBLE_EQ(*scale::nominal_rate_hz("coop/sim/clock", s), 100.0);
+  s.mutable_rates()->set_clock_hz(20.0);
+  EXPECT_DOUBLE_EQ(*scale::nominal_rate_hz("coop/sim/clock", s), 20.0);
+  s.mutable_rates()->set_clock_hz(500.0);
+  EXPECT_DOUBLE_EQ(*scale::nominal_rate_hz("coop/sim/clock", s), 100.0);
+  s.mutable_rates()->set_clock_hz(20.0);
+  s.set_time_mode(coop::scenario::LOCKSTEP);
+  EXPECT_DOUBLE_EQ(*scale::nominal_rate_hz("coop/sim/clock", s), 100.0) << "the tick";
+}
+
 TEST(ScaleScenario, GivesNUgvsInRealTimeThatValidate) {
   const auto base = coop::scenario::load_scenario_file(
       std::string(COOP_SOURCE_DIR) + "/launch_scripts/scenarios/paper_sim2.txtpb");
@@ -284,6 +297,21 @@ TEST(ScaleScenario, GivesNUgvsInRealTimeThatValidate) {
   }
   EXPECT_THROW(scale::scale_scenario(base, 0), std::invalid_argument);
   EXPECT_THROW(scale::scale_scenario(base, 65), std::invalid_argument);
+}
+
+// The shipped large-team scenario (coopctl scale --base): its rates survive the team-size rule,
+// and the nominal rates the figures are judged against follow them.
+TEST(ScaleScenario, LargeTeamKeepsItsRatesAtEverySize) {
+  const auto base = coop::scenario::load_scenario_file(
+      std::string(COOP_SOURCE_DIR) + "/launch_scripts/scenarios/large_team.txtpb");
+  const auto s = scale::scale_scenario(base, 30);
+  EXPECT_EQ(s.ugvs_size(), 30);
+  EXPECT_DOUBLE_EQ(*scale::nominal_rate_hz("coop/ugv/encoders", s), 50.0);
+  EXPECT_DOUBLE_EQ(*scale::nominal_rate_hz("coop/ugv/odometry", s), 50.0);
+  EXPECT_DOUBLE_EQ(*scale::nominal_rate_hz("coop/ugv/oa", s), 30.0);
+  EXPECT_DOUBLE_EQ(*scale::nominal_rate_hz("coop/sim/clock", s), 50.0);
+  EXPECT_DOUBLE_EQ(*scale::nominal_rate_hz("coop/ugv/wheel_cmd", s), 100.0) << "loops keep theirs";
+  EXPECT_DOUBLE_EQ(*scale::nominal_rate_hz("coop/uav/imu", s), 200.0);
 }
 
 TEST(ScaleScenario, DropsTheFaultSchedule) {

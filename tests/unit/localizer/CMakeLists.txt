@@ -13,6 +13,9 @@ coop_add_unit_test(coop_localizer_test
     scenario.cpp
     scenario_test.cpp
   LIBS coop_localizer_core)
+# Unity batches: the test files define their own file-local kPi.
+set_source_files_properties(scenario_test.cpp sim_team_test.cpp
+                            PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 # The localizer on the simulator's data: the shipped noisy scenario run by the simulator model
 # library, the UAV flown by the real autopilot and the UGVs driven by the real on-board driver

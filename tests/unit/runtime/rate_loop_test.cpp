@@ -1,5 +1,6 @@
 #include "coop/runtime/rate_loop.hpp"
 
+#include <limits>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -36,6 +37,40 @@ TEST(RateLoop, FastIterationsDoNotOverrun) {
     ASSERT_TRUE(loop.wait_next(stop));
   }
   EXPECT_EQ(loop.overruns(), 0u);
+}
+
+TEST(RateLoop, RejectsInvalidCatchUp) {
+  EXPECT_THROW(RateLoop(100.0, -0.1), std::invalid_argument);
+  EXPECT_THROW(RateLoop(100.0, std::numeric_limits<double>::quiet_NaN()), std::invalid_argument);
+  EXPECT_THROW(RateLoop(100.0, 61.0), std::invalid_argument);
+}
+
+// One iteration stalls for six periods; the loop may catch up 0.1 s, so the late ticks run at
+// once and the tenth tick is still on the schedule (90 ms after the first, not 60 + 90).
+TEST(RateLoop, ALagWithinTheCatchUpKeepsTheSchedule) {
+  RateLoop loop(100.0, 0.1);
+  StopFlag stop;
+  ASSERT_TRUE(loop.wait_next(stop));
+  const auto first = std::chrono::steady_clock::now();
+  std::this_thread::sleep_for(60ms);
+  for (int i = 1; i < 10; ++i) {
+    ASSERT_TRUE(loop.wait_next(stop));
+  }
+  const auto elapsed = std::chrono::steady_clock::now() - first;
+  EXPECT_GE(elapsed, 89ms);
+  EXPECT_LT(elapsed, 130ms) << "without catching up it would take at least 150 ms";
+  EXPECT_EQ(loop.overruns(), 0u);
+  EXPECT_GE(loop.caught_up(), 5u);
+}
+
+TEST(RateLoop, ALagBeyondTheCatchUpRestartsTheSchedule) {
+  RateLoop loop(100.0, 0.02);
+  StopFlag stop;
+  ASSERT_TRUE(loop.wait_next(stop));
+  std::this_thread::sleep_for(60ms);
+  ASSERT_TRUE(loop.wait_next(stop));
+  EXPECT_EQ(loop.overruns(), 1u);
+  EXPECT_EQ(loop.caught_up(), 0u);
 }
 
 TEST(RateLoop, StopInterruptsTheSleepAtOnce) {

@@ -11,6 +11,9 @@ coop_add_unit_test(coop_sim_unit_tests
     ugv_test.cpp
     world_test.cpp
   LIBS coop_sim_model)
+# Unity batches: ugv_test.cpp and quadrotor_test.cpp each define a file-local kDt, laser_test.cpp
+# and world_test.cpp a kPi.
+set_source_files_properties(ugv_test.cpp world_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 # The simulated camera against the control library's projection (control.md 1.3), once the
 # library exists.

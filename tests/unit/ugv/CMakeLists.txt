@@ -6,6 +6,8 @@ if(TARGET coop_ugv_core AND TARGET coop_sim_model)
       driver_test.cpp
       closed_loop_test.cpp
     LIBS coop_ugv_core coop_sim_model)
+  # Unity batches: both test files define a file-local kPi.
+  set_source_files_properties(closed_loop_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 endif()
 if(TARGET coop_ugv_core)
   # Own binary: it replaces the global operator new to count allocations.

@@ -55,7 +55,8 @@ class AgentContext {
   bool lockstep() const { return options_.time_mode == "lockstep"; }
 
   /// Calls `fn` at `rate_hz` until a stop is requested; overruns appear in the status.
-  void run_loop(double rate_hz, const std::function<void()>& fn);
+  /// (`max_catch_up_s`: see runtime::RateLoop; 0 restarts the schedule after any overrun.)
+  void run_loop(double rate_hz, const std::function<void()>& fn, double max_catch_up_s = 0.0);
 
   /// Sets the state shown on coop/status; a change is logged once (warn if not running).
   void set_state(AgentState state, const std::string& detail = {});

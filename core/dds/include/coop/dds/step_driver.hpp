@@ -34,6 +34,7 @@
 #include "coop/dds/reader.hpp"
 #include "coop/dds/writer.hpp"
 #include "coop/runtime/marks.hpp"
+#include "coop/runtime/sim_clock_estimate.hpp"
 
 namespace coop::dds {
 
@@ -66,8 +67,9 @@ class StepDriver {
   /// for the first SimClock sample unless `require_clock` is false.
   void run(const std::function<void(double sim_time_s)>& step, bool require_clock = true);
 
-  /// Latest sim time known (realtime: last clock sample plus the wall time since, at most two
-  /// ticks).
+  /// Latest sim time known (realtime: the last clock sample carried on at the simulator's
+  /// measured pace, by at most a clock period and a tick, never going back:
+  /// runtime::SimClockEstimate::now).
   double sim_time_s() const;
   bool lockstep() const { return lockstep_; }
   std::uint64_t ticks() const { return ticks_.load(); }
@@ -101,9 +103,7 @@ class StepDriver {
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::deque<Tick> ticks_queue_;
-  double last_clock_sim_s_ = -1.0;
-  double last_tick_s_ = 0.0;
-  std::int64_t last_clock_wall_ns_ = 0;
+  mutable runtime::SimClockEstimate clock_;  ///< realtime: sim time between clock samples
   std::map<std::string, std::map<std::uint64_t, std::vector<runtime::Mark>>> upstream_done_;
   std::set<std::string> late_upstream_;  ///< missed a tick: not waited for until it is back
 

@@ -10,13 +10,17 @@
 namespace coop::runtime {
 
 /// Paces iterations at a fixed period. An iteration that ends after the next tick's deadline is
-/// an overrun: it is counted and the schedule restarts from now (no burst of catch-up ticks).
+/// an overrun: it is counted and the schedule restarts from now (no burst of catch-up ticks),
+/// unless the loop may catch up: then ticks that are late by at most `max_catch_up_s` run at once
+/// and keep the schedule (a simulator descheduled for a few ticks on a loaded machine still runs
+/// at real time), and only a longer lag restarts it (and is counted).
 class RateLoop {
  public:
   using Clock = std::chrono::steady_clock;
 
   /// @param rate_hz iterations per second, > 0 and finite (std::invalid_argument otherwise).
-  explicit RateLoop(double rate_hz);
+  /// @param max_catch_up_s lag behind the schedule that is caught up, s (>= 0, finite; 0: none).
+  explicit RateLoop(double rate_hz, double max_catch_up_s = 0.0);
 
   /// Sleeps until the next tick. Returns false when `stop` was requested (immediately, even in
   /// the middle of the sleep).
@@ -25,15 +29,19 @@ class RateLoop {
   double period_s() const { return std::chrono::duration<double>(period_).count(); }
   std::uint64_t iterations() const { return iterations_; }
   std::uint64_t overruns() const { return overruns_; }
+  /// Ticks that ran late, without sleeping, to catch up with the schedule.
+  std::uint64_t caught_up() const { return caught_up_; }
   /// Iterations per second measured since the first tick.
   double measured_rate_hz() const;
 
  private:
   Clock::duration period_;
+  Clock::duration max_catch_up_{};
   Clock::time_point start_{};
   Clock::time_point next_{};
   std::uint64_t iterations_ = 0;
   std::uint64_t overruns_ = 0;
+  std::uint64_t caught_up_ = 0;
 };
 
 }  // namespace coop::runtime
