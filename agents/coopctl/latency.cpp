@@ -181,7 +181,8 @@ std::vector<std::unique_ptr<LiveTap>> live_taps(dds::Participant& participant, L
 
 }  // namespace
 
-latency::Report latency_from_mcap(const std::string& path, const runtime::QosSettings& qos) {
+latency::Report latency_from_mcap(const std::string& path, const runtime::QosSettings& qos,
+                                  const LogWindow& window) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) {
     throw std::runtime_error("'" + path + "': " + std::strerror(errno));
@@ -200,6 +201,9 @@ latency::Report latency_from_mcap(const std::string& path, const runtime::QosSet
   std::uint64_t no_time = 0;
   SampleStamp s;
   const mcap::ScanReport scan = reader.scan([&](const mcap::MessageView& m) {
+    if (m.log_time_ns < window.from_ns || m.log_time_ns > window.to_ns) {
+      return;
+    }
     auto it = by_channel.find(m.channel->id);
     if (it == by_channel.end()) {
       Decoder* d = nullptr;

@@ -4,6 +4,8 @@
 /// DDS-free statistics of latency_stats.hpp.
 #pragma once
 
+#include <cstdint>
+#include <limits>
 #include <string>
 
 #include "coop/runtime/qos_settings.hpp"
@@ -17,7 +19,14 @@ namespace coop::coopctl {
 /// (killed recorder) is read to its last complete record and noted in the report.
 /// Deadline misses are counted on the topics with a deadline, as the endpoints would under
 /// `qos` (the recorded team's settings; the table's deadlines when empty).
-latency::Report latency_from_mcap(const std::string& path, const runtime::QosSettings& qos = {});
+/// Only messages logged within `window` count (a stream's first sample in it starts its
+/// sequence), e.g. the steady window of `coopctl scale`.
+struct LogWindow {
+  std::uint64_t from_ns = 0;  ///< MCAP log_time, wall clock ns
+  std::uint64_t to_ns = std::numeric_limits<std::uint64_t>::max();
+};
+latency::Report latency_from_mcap(const std::string& path, const runtime::QosSettings& qos = {},
+                                  const LogWindow& window = {});
 
 struct LiveLatencyOptions {
   int domain = 0;

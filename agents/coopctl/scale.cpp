@@ -448,9 +448,12 @@ scale::ScaleRun measure(int n, const std::string& mode, const ScaleOptions& o,
   }
   const Snapshot before = cpu_snapshot(pids);
   const auto w0 = std::chrono::steady_clock::now();
+  LogWindow window;  // the recording's messages of the steady window: rates and losses
+  window.from_ns = static_cast<std::uint64_t>(runtime::wall_time_ns());
   tap.set_active(true);
   pause(stop, o.window_s);
   tap.set_active(false);
+  window.to_ns = static_cast<std::uint64_t>(runtime::wall_time_ns());
   const Snapshot after = cpu_snapshot(pids);
   run.window_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   const double tick_s = 1.0 / static_cast<double>(sysconf(_SC_CLK_TCK));
@@ -542,7 +545,10 @@ scale::ScaleRun measure(int n, const std::string& mode, const ScaleOptions& o,
   }
   latency::Report report;
   try {
-    report = latency_from_mcap(lo.recording_path);
+    report = latency_from_mcap(lo.recording_path, {}, window);
+    for (const auto& f : latency_from_mcap(lo.recording_path).topics) {
+      run.lost_whole_run += f.lost;
+    }
   } catch (const std::exception& e) {
     run.notes.push_back(std::string("recording not read: ") + e.what());
     return run;

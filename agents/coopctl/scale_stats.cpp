@@ -481,6 +481,9 @@ std::string format_table(const std::vector<ScaleRun>& runs) {
           << " us (" << r.tap_chain_samples << "); recorder p50 " << fmt("%.0f", r.chain_p50_us)
           << " us p99 " << fmt("%.0f", r.chain_p99_us) << " us (" << r.chain_samples << ")\n";
     }
+    out << "  rates and losses over the steady window: " << r.lost
+        << " sample(s) lost; over the whole recording (start-up and stop included) "
+        << r.lost_whole_run << "\n";
     out << "  role         procs  PSS MB mean   max  threads  CPU % of a core (mean)\n";
     for (const RoleFigures& f : r.roles) {
       char line[200];
@@ -580,7 +583,8 @@ std::string to_json(const std::vector<ScaleRun>& runs, const std::string& machin
           << ", \"cpu_pct_mean\": " << json_number(f.cpu_pct_mean) << "}";
     }
     out << "],\n     \"rates_hold\": " << (r.rates_hold ? "true" : "false")
-        << ", \"lost\": " << r.lost << ", \"streams\": [";
+        << ", \"lost\": " << r.lost << ", \"lost_whole_run\": " << r.lost_whole_run
+        << ", \"streams\": [";
     for (std::size_t k = 0; k < r.streams.size(); ++k) {
       const StreamCheck& s = r.streams[k];
       out << (k == 0 ? "\n       " : ",\n       ") << "{\"topic\": " << json_string(s.topic)

@@ -213,7 +213,9 @@ struct ScaleRun {
   double load_after = 0.0;
   std::vector<StreamCheck> streams;
   bool rates_hold = false;  ///< every periodic stream holds its rate
-  std::uint64_t lost = 0;   ///< on every stream
+  std::uint64_t lost = 0;   ///< on every stream, in the steady window
+  /// The same over the whole recording: start-up (discovery) and stop included.
+  std::uint64_t lost_whole_run = 0;
   /// Camera sample -> first wheel (or sim/ugv_velocity) command derived from it, recorder's
   /// receive time (us); count 0 if none.
   double chain_p50_us = 0.0;

@@ -431,6 +431,17 @@ int SimNode::run() {
   return rc;
 }
 
+void SimNode::end_tick(std::uint64_t& ticks_since_status, std::uint64_t status_every, bool done) {
+  if (++ticks_since_status >= status_every) {
+    ticks_since_status = 0;
+    update_status();
+  }
+  if (done) {
+    spdlog::info("duration {} s reached", options_.duration_s);
+    ctx_.stop_flag().request();
+  }
+}
+
 int SimNode::run_realtime() {
   std::uint64_t ticks_since_status = 0;
   const auto status_every = static_cast<std::uint64_t>(std::max(1.0, options_.tick_hz / 2.0));
@@ -444,14 +455,7 @@ int SimNode::run_realtime() {
         if (clock_gate.due(world_.sim_time_s()) || done) {
           publish_clock(tick_, !done, {});
         }
-        if (++ticks_since_status >= status_every) {
-          ticks_since_status = 0;
-          update_status();
-        }
-        if (done) {
-          spdlog::info("duration {} s reached", options_.duration_s);
-          ctx_.stop_flag().request();
-        }
+        end_tick(ticks_since_status, status_every, done);
       },
       kRealtimeCatchUpS);
   return 0;
@@ -563,14 +567,7 @@ int SimNode::run_lockstep() {
       ++lockstep_timeouts_;
       spdlog::warn("lockstep tick {}: {} command sample(s) never arrived", tick_, missing.size());
     }
-    if (++ticks_since_status >= status_every) {
-      ticks_since_status = 0;
-      update_status();
-    }
-    if (done) {
-      spdlog::info("duration {} s reached", options_.duration_s);
-      ctx_.stop_flag().request();
-    }
+    end_tick(ticks_since_status, status_every, done);
   }
   return 0;
 }

@@ -67,6 +67,8 @@ class SimNode {
   void lockstep_event(const std::string& agent, const std::string& detail);
   void publish_lockstep_events();
   void update_status();
+  /// After every tick: the status every `status_every` ticks, and the stop once `done`.
+  void end_tick(std::uint64_t& ticks_since_status, std::uint64_t status_every, bool done);
 
   dds::AgentContext& ctx_;
   SimNodeOptions options_;

@@ -120,6 +120,8 @@ TEST(Scale, SmallRealtimeTeamGivesSaneFigures) {
       EXPECT_GT(number(stream, "samples"), 0.0);
     }
     EXPECT_EQ(number(run, "lost"), stream_lost);
+    // Rates and losses are the steady window's; the whole recording holds every gap of it.
+    EXPECT_GE(number(run, "lost_whole_run"), number(run, "lost"));
     any_lost = any_lost || number(run, "lost") > 0.0;
     const Struct& chain = run.fields().at("chain").struct_value();
     EXPECT_EQ(text(chain, "topic"), "coop/ugv/wheel_cmd");

@@ -378,15 +378,21 @@ TEST(Output, TableAndJsonCarryTheFigures) {
   r.cpu_team_pct = 21.5;
   r.streams = {scale::check_stream("coop/uav/camera", 30.0, 1, {12.0}, 120, 3)};
   r.lost = 3;
+  r.lost_whole_run = 7;
   r.notes = {"a \"quoted\" note"};
   const std::string table = scale::format_table({r});
   EXPECT_NE(table.find("1.234 s"), std::string::npos);
   EXPECT_NE(table.find("ugv_3"), std::string::npos);
   EXPECT_NE(table.find("coop/uav/camera"), std::string::npos);  // the stream that fell short
+  EXPECT_NE(table.find("3 sample(s) lost; over the whole recording (start-up and stop "
+                       "included) 7"),
+            std::string::npos)
+      << table;
   const std::string json = scale::to_json({r}, "2 cores");
   EXPECT_NE(json.find("\"time_s\": 1.234"), std::string::npos);
   EXPECT_NE(json.find("\"cpu_team_pct\": 21.5"), std::string::npos);
   EXPECT_NE(json.find("\"pss_mb\": 6.5"), std::string::npos);
   EXPECT_NE(json.find("\"holds\": false"), std::string::npos);
+  EXPECT_NE(json.find("\"lost\": 3, \"lost_whole_run\": 7"), std::string::npos) << json;
   EXPECT_NE(json.find("a \\\"quoted\\\" note"), std::string::npos);
 }

@@ -45,22 +45,23 @@ TEST(RateLoop, RejectsInvalidCatchUp) {
   EXPECT_THROW(RateLoop(100.0, 61.0), std::invalid_argument);
 }
 
-// One iteration stalls for six periods; the loop may catch up 0.1 s, so the late ticks run at
-// once and the tenth tick is still on the schedule (90 ms after the first, not 60 + 90).
+// One iteration stalls for ten periods; the loop may catch up 0.2 s, so the nine late ticks run
+// at once and the tenth iteration starts right after the stall (without catching up it would
+// start 80 ms after it).
 TEST(RateLoop, ALagWithinTheCatchUpKeepsTheSchedule) {
-  RateLoop loop(100.0, 0.1);
+  RateLoop loop(100.0, 0.2);
   StopFlag stop;
   ASSERT_TRUE(loop.wait_next(stop));
   const auto first = std::chrono::steady_clock::now();
-  std::this_thread::sleep_for(60ms);
+  std::this_thread::sleep_for(100ms);
   for (int i = 1; i < 10; ++i) {
     ASSERT_TRUE(loop.wait_next(stop));
   }
   const auto elapsed = std::chrono::steady_clock::now() - first;
-  EXPECT_GE(elapsed, 89ms);
-  EXPECT_LT(elapsed, 130ms) << "without catching up it would take at least 150 ms";
+  EXPECT_GE(elapsed, 99ms);
+  EXPECT_LT(elapsed, 170ms) << "without catching up it would take 180 ms";
   EXPECT_EQ(loop.overruns(), 0u);
-  EXPECT_GE(loop.caught_up(), 5u);
+  EXPECT_EQ(loop.caught_up(), 9u);
 }
 
 TEST(RateLoop, ALagBeyondTheCatchUpRestartsTheSchedule) {
