@@ -26,8 +26,11 @@ function(coop_add_dds_test name label)
     set(serial TRUE)
   endif()
   if(ARG_PARALLEL)
+    # COST: ctest starts the costliest tests first; without it (a fresh clone has no
+    # CTestCostData.txt) the lockstep runs would start in test order, late, one beside the other
+    # instead of beside the quick tests.
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${ARG_PARALLEL}"
-                         PROPERTIES LABELS ${label} TIMEOUT 300)
+                         PROPERTIES LABELS ${label} TIMEOUT 300 COST 100)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${ARG_PARALLEL}"
                          PROPERTIES LABELS ${label} TIMEOUT 300 RUN_SERIAL ${serial})
   else()
