@@ -51,13 +51,13 @@ TEST(ShmReclaim, HundredsOfKillsKeepDevShmBoundedAndTheRestartedProcessReachable
   EXPECT_EQ(r["last_reachable"], 1) << out;
   EXPECT_GT(r["reused"], 0) << "ids must have been reclaimed to be reused\n" << out;
   // Bounded by the ids, not by the kills: each of the domain's 120 ids keeps its two ports
-  // (3 files, ~53 kB each) for its next owner; a killed process's segment (~550 kB) goes when
-  // the peer drops it, a few seconds after the death (so some recent ones are left at any time:
-  // up to 25 in the measurements).
-  // Without the reclaim (COOP_SHM_RECLAIM=0) the ids run out after 119 starts: the later starts
-  // claim none, and most of those are unreachable (measured: README fault section).
+  // (3 files, ~63 kB each with coop_shm's 1024-descriptor port queue) for its next owner; a killed
+  // process's segment (~550 kB) goes when the peer drops it, a few seconds after the death (so some
+  // recent ones are left at any time: up to 25 in the measurements). Without the reclaim
+  // (COOP_SHM_RECLAIM=0) the ids run out after 119 starts: the later starts claim none, and most of
+  // those are unreachable (measured: README fault section).
   constexpr long long kPortFiles = 120 * 2 * 3;
-  constexpr long long kPortBytes = 120 * 2 * 53 * 1024;
+  constexpr long long kPortBytes = 120 * 2 * 63 * 1024;
   constexpr long long kRecentSegments = 40;
   EXPECT_LE(r["files_max"], r["files_peer"] + kPortFiles + 2 * kRecentSegments) << out;
   EXPECT_LE(r["bytes_max"], r["bytes_peer"] + kPortBytes + kRecentSegments * 560 * 1024) << out;
