@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <type_traits>
 #include <utility>
@@ -182,7 +183,7 @@ std::vector<std::unique_ptr<LiveTap>> live_taps(dds::Participant& participant, L
 }  // namespace
 
 latency::Report latency_from_mcap(const std::string& path, const runtime::QosSettings& qos,
-                                  const LogWindow& window) {
+                                  const LogWindow& window, latency::Report* whole) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) {
     throw std::runtime_error("'" + path + "': " + std::strerror(errno));
@@ -192,8 +193,14 @@ latency::Report latency_from_mcap(const std::string& path, const runtime::QosSet
   }
   mcap::Reader reader = mcap::Reader::open(path);
   auto decoders = table_decoders();
+  const runtime::QosSettings settings = runtime::resolve_qos_settings(qos);
   latency::Collector collector(table_order());
-  set_deadlines(collector, runtime::resolve_qos_settings(qos));
+  set_deadlines(collector, settings);
+  std::optional<latency::Collector> all;  // the whole recording, for `whole`
+  if (whole != nullptr) {
+    all.emplace(table_order());
+    set_deadlines(*all, settings);
+  }
   std::map<std::uint16_t, Decoder*> by_channel;
   std::map<std::string, std::uint64_t> unknown;    // topic -> messages skipped
   std::map<std::string, std::uint64_t> undecoded;  // topic -> messages that did not decode
@@ -201,9 +208,6 @@ latency::Report latency_from_mcap(const std::string& path, const runtime::QosSet
   std::uint64_t no_time = 0;
   SampleStamp s;
   const mcap::ScanReport scan = reader.scan([&](const mcap::MessageView& m) {
-    if (m.log_time_ns < window.from_ns || m.log_time_ns > window.to_ns) {
-      return;
-    }
     auto it = by_channel.find(m.channel->id);
     if (it == by_channel.end()) {
       Decoder* d = nullptr;
@@ -233,7 +237,12 @@ latency::Report latency_from_mcap(const std::string& path, const runtime::QosSet
       return;
     }
     s.received_ns = static_cast<std::int64_t>(m.log_time_ns);
-    collector.add(m.channel->topic, s);
+    if (all) {
+      all->add(m.channel->topic, s);
+    }
+    if (m.log_time_ns >= window.from_ns && m.log_time_ns <= window.to_ns) {
+      collector.add(m.channel->topic, s);
+    }
   });
   latency::Report report = collector.report();
   report.source = path;
@@ -264,6 +273,12 @@ latency::Report latency_from_mcap(const std::string& path, const runtime::QosSet
   if (no_time > 0) {
     report.notes.push_back(std::to_string(no_time) +
                            " message(s) without a header wall time skipped");
+  }
+  if (whole != nullptr) {
+    *whole = all->report();
+    whole->source = report.source;
+    whole->mode = report.mode;
+    whole->notes = report.notes;
   }
   return report;
 }

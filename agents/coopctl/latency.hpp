@@ -20,13 +20,14 @@ namespace coop::coopctl {
 /// Deadline misses are counted on the topics with a deadline, as the endpoints would under
 /// `qos` (the recorded team's settings; the table's deadlines when empty).
 /// Only messages logged within `window` count (a stream's first sample in it starts its
-/// sequence), e.g. the steady window of `coopctl scale`.
+/// sequence), e.g. the steady window of `coopctl scale`; the notes describe the whole file.
+/// `whole`, if given, receives the figures of the whole recording from the same scan.
 struct LogWindow {
   std::uint64_t from_ns = 0;  ///< MCAP log_time, wall clock ns
   std::uint64_t to_ns = std::numeric_limits<std::uint64_t>::max();
 };
 latency::Report latency_from_mcap(const std::string& path, const runtime::QosSettings& qos = {},
-                                  const LogWindow& window = {});
+                                  const LogWindow& window = {}, latency::Report* whole = nullptr);
 
 struct LiveLatencyOptions {
   int domain = 0;

@@ -545,8 +545,9 @@ scale::ScaleRun measure(int n, const std::string& mode, const ScaleOptions& o,
   }
   latency::Report report;
   try {
-    report = latency_from_mcap(lo.recording_path, {}, window);
-    for (const auto& f : latency_from_mcap(lo.recording_path).topics) {
+    latency::Report whole;
+    report = latency_from_mcap(lo.recording_path, {}, window, &whole);
+    for (const auto& f : whole.topics) {
       run.lost_whole_run += f.lost;
     }
   } catch (const std::exception& e) {

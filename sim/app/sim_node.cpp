@@ -61,7 +61,7 @@ SimNode::SimNode(dds::AgentContext& ctx, const WorldConfig& config, const SimNod
     throw std::invalid_argument("--realtime-factor must be in (0, 1000]");
   }
   if (!(options_.clock_hz >= 0.0 && std::isfinite(options_.clock_hz))) {
-    throw std::invalid_argument("rates.clock_hz must be a finite number > 0 (0: every tick)");
+    throw std::invalid_argument("rates.clock_hz must be a finite number >= 0 (0: every tick)");
   }
   if (options_.clock_hz > 0.0 && options_.clock_hz < options_.tick_hz &&
       1.0 / options_.clock_hz + 1.0 / options_.tick_hz > kShortestAgentStaleS + 1e-9) {

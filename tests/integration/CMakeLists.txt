@@ -94,7 +94,7 @@ coop_add_dds_test(bad_input_test process SERIAL SOURCES bad_input_test.cpp LIBS 
 
 # The whole team through coopctl (label "team": minutes, not seconds).
 coop_add_dds_test(team_test team SERIAL
-                  PARALLEL "Team.PaperSim*:Team.*InLockstep*:Team.*Lockstep*:Team.KilledUgv*"
+                  PARALLEL "Team.PaperSim*:Team.*Lockstep*"
                   SOURCES team_test.cpp LIBS coop_dds coop_proto
                   DEPENDS coopctl coop_sim coop_controller coop_weighting coop_mission coop_uav
                           coop_ugv coop_localizer coop_record)
