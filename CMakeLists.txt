@@ -23,6 +23,15 @@ if(COOP_UNITY_BUILD)
   set(CMAKE_UNITY_BUILD ON)
   set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 endif()
+# The libraries every process links (DDS types, DDS layer, runtime, scenario files) are shared by
+# default: their code is then mapped once for the whole team instead of once per executable,
+# which is most of what a lone process (simulator, controller, recorder) adds to its PSS.
+option(COOP_SHARED_CORE "Build the libraries common to every process as shared libraries" ON)
+if(COOP_SHARED_CORE)
+  set(COOP_CORE_LIBRARY_TYPE SHARED)
+else()
+  set(COOP_CORE_LIBRARY_TYPE STATIC)
+endif()
 set(COOP_SKIP_DIRS "" CACHE STRING "Source areas to leave out of this build (e.g. \"control;sim\"), for partial builds")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)

@@ -55,7 +55,7 @@ ${embed_body}  };
 ")
   configure_file(${embed_cpp}.in ${embed_cpp} COPYONLY)
 
-  add_library(${target} STATIC ${generated} ${embed_cpp})
+  add_library(${target} ${COOP_CORE_LIBRARY_TYPE} ${generated} ${embed_cpp})
   target_include_directories(${target} SYSTEM PUBLIC ${out_dir})
   target_link_libraries(${target} PUBLIC fastcdr fastrtps)
   set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,7 +1,7 @@
 # Protobuf schemas (scenario files, run summaries): always built, no DDS needed.
 file(GLOB COOP_PROTO_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.proto)
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/proto)
-add_library(coop_proto STATIC)
+add_library(coop_proto ${COOP_CORE_LIBRARY_TYPE})
 protobuf_generate(TARGET coop_proto LANGUAGE cpp PROTOS ${COOP_PROTO_FILES}
                   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
                   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/proto)

@@ -1,6 +1,6 @@
 # coop_dds: the one DDS layer (participant from XML profiles, topic table, typed writer/reader,
 # agent runner). Algorithms never include it.
-add_library(coop_dds STATIC
+add_library(coop_dds ${COOP_CORE_LIBRARY_TYPE}
   src/participant.cpp
   src/shm_reclaim.cpp
   src/endpoints.cpp

@@ -1,6 +1,6 @@
 # coop_runtime: process plumbing without DDS (options, stop handling, fixed-rate loop, logging,
 # clocks, stream statistics). Unit-testable on its own.
-add_library(coop_runtime STATIC
+add_library(coop_runtime ${COOP_CORE_LIBRARY_TYPE}
   src/options.cpp
   src/rate_loop.cpp
   src/stop.cpp

@@ -49,10 +49,16 @@
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
+    <!-- maxMessageSize 16384 on every transport (Fast DDS: 64 KB). Each participant keeps
+         buffers of that size per receive thread, per flow controller and per send buffer: 64 KB
+         ones cost about 0.5 MB of PSS per process. Every periodic sample fits in 16 KB at up to
+         64 UGVs (largest: coop/localizer/estimates, 8.9 KB at most); a larger one (a host
+         command, a lockstep clock with many marks) is sent in fragments. -->
     <transport_descriptors>
       <transport_descriptor>
         <transport_id>coop_shm</transport_id>
         <type>SHM</type>
+        <maxMessageSize>16384</maxMessageSize>
         <!-- A participant's shared-memory port queues the samples sent to it until its receive
              thread takes them; when the queue is full, best-effort samples are dropped. The
              default 512 overflowed at the recorder of a 30-UGV team (about 9600 samples/s: a
@@ -63,6 +69,7 @@
       <transport_descriptor>
         <transport_id>coop_udp_loopback</transport_id>
         <type>UDPv4</type>
+        <maxMessageSize>16384</maxMessageSize>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
@@ -71,6 +78,7 @@
       <transport_descriptor>
         <transport_id>coop_udp_hosts</transport_id>
         <type>UDPv4</type>
+        <maxMessageSize>16384</maxMessageSize>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
@@ -87,6 +95,14 @@
           <transport_id>coop_shm</transport_id>
           <transport_id>coop_udp_loopback</transport_id>
         </userTransports>
+        <!-- 2 send buffers, more only when more threads send at once (Fast DDS's guess
+             preallocates one 64 KB buffer per thread that may send: 640 KB per process). -->
+        <allocation>
+          <send_buffers>
+            <preallocated_number>2</preallocated_number>
+            <dynamic>true</dynamic>
+          </send_buffers>
+        </allocation>
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
           <discovery_config>
@@ -107,6 +123,14 @@
         <userTransports>
           <transport_id>coop_udp_loopback</transport_id>
         </userTransports>
+        <!-- 2 send buffers, more only when more threads send at once (Fast DDS's guess
+             preallocates one 64 KB buffer per thread that may send: 640 KB per process). -->
+        <allocation>
+          <send_buffers>
+            <preallocated_number>2</preallocated_number>
+            <dynamic>true</dynamic>
+          </send_buffers>
+        </allocation>
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
           <discovery_config>
@@ -122,6 +146,14 @@
         <userTransports>
           <transport_id>coop_shm</transport_id>
         </userTransports>
+        <!-- 2 send buffers, more only when more threads send at once (Fast DDS's guess
+             preallocates one 64 KB buffer per thread that may send: 640 KB per process). -->
+        <allocation>
+          <send_buffers>
+            <preallocated_number>2</preallocated_number>
+            <dynamic>true</dynamic>
+          </send_buffers>
+        </allocation>
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
           <discovery_config>
@@ -138,6 +170,14 @@
           <transport_id>coop_shm</transport_id>
           <transport_id>coop_udp_hosts</transport_id>
         </userTransports>
+        <!-- 2 send buffers, more only when more threads send at once (Fast DDS's guess
+             preallocates one 64 KB buffer per thread that may send: 640 KB per process). -->
+        <allocation>
+          <send_buffers>
+            <preallocated_number>2</preallocated_number>
+            <dynamic>true</dynamic>
+          </send_buffers>
+        </allocation>
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
           <discovery_config>
@@ -242,6 +282,9 @@
     <data_writer profile_name="state">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <allocated_samples>1</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -252,6 +295,9 @@
     <data_reader profile_name="state">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <allocated_samples>1</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -263,6 +309,9 @@
     <data_writer profile_name="event">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+        <resourceLimitsQos>
+          <allocated_samples>4</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -273,6 +322,9 @@
     <data_reader profile_name="event">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+        <resourceLimitsQos>
+          <allocated_samples>4</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -367,6 +419,9 @@
     <data_writer profile_name="lockstep">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+        <resourceLimitsQos>
+          <allocated_samples>4</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -377,6 +432,9 @@
     <data_reader profile_name="lockstep">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+        <resourceLimitsQos>
+          <allocated_samples>4</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -508,6 +566,9 @@
     <data_writer profile_name="host_command">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <allocated_samples>1</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -522,6 +583,9 @@
     <data_reader profile_name="host_command">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <allocated_samples>1</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -536,6 +600,9 @@
     <data_writer profile_name="host_status">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <allocated_samples>1</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -550,6 +617,9 @@
     <data_reader profile_name="host_status">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <allocated_samples>1</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
