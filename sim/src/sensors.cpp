@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <utility>
 
 namespace coop::sim {
@@ -215,12 +216,42 @@ void CameraModel::sample(const QuadrotorState& uav, const std::vector<Eigen::Vec
   }
 }
 
+namespace {
+
+/// The ray table of a laser configuration, one per distinct (rays, fov) alive at a time.
+std::shared_ptr<const std::vector<Eigen::Vector2d>> shared_ray_directions(
+    const LaserConfig& config) {
+  struct Entry {
+    std::uint32_t rays;
+    double fov_rad;
+    std::weak_ptr<const std::vector<Eigen::Vector2d>> table;
+  };
+  static std::mutex mutex;
+  static std::vector<Entry> tables;
+  const std::lock_guard<std::mutex> lock(mutex);
+  for (auto it = tables.begin(); it != tables.end();) {
+    auto table = it->table.lock();
+    if (table == nullptr) {
+      it = tables.erase(it);
+    } else if (it->rays == config.rays && it->fov_rad == config.fov_rad) {
+      return table;
+    } else {
+      ++it;
+    }
+  }
+  auto table = std::make_shared<const std::vector<Eigen::Vector2d>>(config.ray_directions_body());
+  tables.push_back({config.rays, config.fov_rad, table});
+  return table;
+}
+
+}  // namespace
+
 LaserModel::LaserModel(const LaserConfig& config, std::uint64_t seed)
     : config_(config),
       rng_(seed),
       angle_min_rad_(config.angle_min_rad()),
       increment_rad_(config.angle_increment_rad()),
-      rays_body_(config.ray_directions_body()),
+      rays_body_(shared_ray_directions(config)),
       ranges_m_(config.rays, std::numeric_limits<double>::infinity()) {}
 
 void LaserModel::cover(const Eigen::Vector2d& origin_m, double heading_rad, const Circle& circle) {
@@ -248,7 +279,7 @@ void LaserModel::cover(const Eigen::Vector2d& origin_m, double heading_rad, cons
     const long k_hi = std::min(last, static_cast<long>(std::floor(hi / increment_rad_)) + 1);
     for (long k = k_lo; k <= k_hi; ++k) {
       const Eigen::Vector2d direction =
-          rotate(cos_heading, sin_heading, rays_body_[static_cast<std::size_t>(k)]);
+          rotate(cos_heading, sin_heading, (*rays_body_)[static_cast<std::size_t>(k)]);
       const double range = ray_circle_range_m(origin_m, direction, circle);
       auto& best = ranges_m_[static_cast<std::size_t>(k)];
       best = std::min(best, range);
@@ -262,7 +293,7 @@ void LaserModel::sample(const Eigen::Vector2d& origin_m, double heading_rad,
   std::fill(ranges_m_.begin(), ranges_m_.end(), std::numeric_limits<double>::infinity());
   if (config_.rays == 1) {
     const Eigen::Vector2d direction =
-        rotate(std::cos(heading_rad), std::sin(heading_rad), rays_body_[0]);
+        rotate(std::cos(heading_rad), std::sin(heading_rad), (*rays_body_)[0]);
     for (const Circle& circle : candidates) {
       ranges_m_[0] = std::min(ranges_m_[0], ray_circle_range_m(origin_m, direction, circle));
     }

@@ -105,6 +105,29 @@ TEST(Laser, AngularCullingMatchesBruteForce) {
   }
 }
 
+TEST(Laser, ModelsWithTheSameRaysShareOneTable) {
+  LaserConfig config;
+  LaserConfig narrower = config;
+  narrower.fov_rad = 0.5;
+  LaserModel a(config, 1);
+  LaserModel b(config, 2);
+  LaserModel c(narrower, 3);
+  EXPECT_EQ(&a.ray_directions_body(), &b.ray_directions_body());
+  EXPECT_NE(&a.ray_directions_body(), &c.ray_directions_body());
+  EXPECT_EQ(a.ray_directions_body(), config.ray_directions_body());
+  EXPECT_EQ(c.ray_directions_body(), narrower.ray_directions_body());
+  // Both seeds see the same obstacle through the one table.
+  config.sigma_m = 0.0;
+  LaserModel d(config, 4);
+  LaserModel e(config, 5);
+  const std::vector<Circle> circles{{{2.0, 0.0}, 0.5}};
+  LaserScan sd;
+  LaserScan se;
+  d.sample(Eigen::Vector2d::Zero(), 0.3, circles, 1, 0.0, sd);
+  e.sample(Eigen::Vector2d::Zero(), 0.3, circles, 1, 0.0, se);
+  EXPECT_EQ(sd.ranges_m, se.ranges_m);
+}
+
 TEST(Laser, RangeNoiseHasTheConfiguredSigma) {
   LaserConfig config;
   config.sigma_m = 0.02;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -197,6 +198,9 @@ class LaserModel {
   void sample(const Eigen::Vector2d& origin_m, double heading_rad,
               const std::vector<Circle>& candidates, std::uint32_t robot_id, double sim_time_s,
               LaserScan& out);
+  /// The model's ray directions in the body frame (shared with every model of the same rays
+  /// and field of view).
+  const std::vector<Eigen::Vector2d>& ray_directions_body() const { return *rays_body_; }
 
  private:
   void cover(const Eigen::Vector2d& origin_m, double heading_rad, const Circle& circle);
@@ -205,7 +209,9 @@ class LaserModel {
   RandomStream rng_;
   double angle_min_rad_;
   double increment_rad_;
-  std::vector<Eigen::Vector2d> rays_body_;
+  /// Shared by every model with the same rays and field of view (a team's lasers usually are
+  /// identical: 30 copies of the 241-ray table were 115 kB of the simulator's memory).
+  std::shared_ptr<const std::vector<Eigen::Vector2d>> rays_body_;
   std::vector<double> ranges_m_;
 };
 
