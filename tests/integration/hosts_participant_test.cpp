@@ -9,6 +9,7 @@
 
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 
 #include "coop/dds/participant.hpp"
 
@@ -87,6 +88,29 @@ TEST_F(HostsEnv, ClientOfEveryServerWithUdpOnLoopbackAndTheHostAddress) {
   EXPECT_EQ(qos.transport().user_transports.size(), 2u) << "shared memory kept";
   EXPECT_EQ(qos.wire_protocol().builtin.discovery_config.leaseDuration.seconds, 3)
       << "the rest comes from the XML profile";
+}
+
+TEST_F(HostsEnv, OnOneMachineDataGoesOverSharedMemoryAndDiscoveryOverLoopback) {
+  set("127.0.0.1:11811", "127.0.0.1");
+  Participant p(ParticipantOptions{91, kHostsProfile, "", "hosts_test"});
+  const auto& wire = p.raw()->get_qos().wire_protocol();
+  ASSERT_FALSE(wire.default_unicast_locator_list.empty());
+  for (const auto& l : wire.default_unicast_locator_list) {
+    EXPECT_EQ(l.kind, LOCATOR_KIND_SHM);
+  }
+  ASSERT_FALSE(wire.builtin.metatrafficUnicastLocatorList.empty());
+  for (const auto& l : wire.builtin.metatrafficUnicastLocatorList) {
+    EXPECT_EQ(l.kind, LOCATOR_KIND_UDPv4);
+    EXPECT_EQ(rtps::IPLocator::toIPv4string(l), "127.0.0.1");
+  }
+}
+
+TEST_F(HostsEnv, WithAHostAddressUnicastKeepsEveryTransport) {
+  set("127.0.0.1:11811", "127.0.0.2");
+  Participant p(ParticipantOptions{91, kHostsProfile, "", "hosts_test"});
+  const auto& wire = p.raw()->get_qos().wire_protocol();
+  EXPECT_TRUE(wire.default_unicast_locator_list.empty())
+      << "Fast DDS's defaults: a unicast locator per transport, so remote hosts are reached";
 }
 
 TEST_F(HostsEnv, TheDefaultProfileIgnoresTheHostsVariables) {

@@ -169,6 +169,21 @@ void apply_hosts_profile(fdds::DomainParticipantQos& qos, const std::string& pro
     remote.metatrafficUnicastLocatorList.push_back(locator);
     discovery.m_DiscoveryServers.push_back(remote);
   }
+  // Every host on this one machine (the servers and clients on 127.0.0.1, e.g. `coopctl scale
+  // --discovery server`): user data over shared memory only, so that each sample is sent once
+  // rather than once per transport, and discovery unicast over UDPv4 on 127.0.0.1, which the
+  // servers (UDP only) reach.
+  auto& wire = qos.wire_protocol();
+  const auto shm = shm_unicast_locators(qos, false);
+  if (address == "127.0.0.1" && !shm.empty() && wire.default_unicast_locator_list.empty() &&
+      wire.builtin.metatrafficUnicastLocatorList.empty()) {
+    rtps::Locator_t meta;
+    meta.kind = LOCATOR_KIND_UDPv4;
+    rtps::IPLocator::setIPv4(meta, 127, 0, 0, 1);
+    meta.port = 0;
+    wire.builtin.metatrafficUnicastLocatorList.push_back(meta);
+    wire.default_unicast_locator_list = shm;
+  }
   g_hosts_mode.store(true);
   spdlog::debug("participant profile '{}': discovery client of {}, UDPv4 on 127.0.0.1 and {}",
                 profile, format_discovery_servers(servers), address);

@@ -21,6 +21,29 @@
 
 namespace coop::dds {
 
+/// The default unicast locators of a profile's shared-memory transport (port 0: Fast DDS fills in
+/// the participant's well-known ports), or an empty list if the profile has none.
+inline eprosima::fastdds::rtps::LocatorList shm_unicast_locators(
+    const eprosima::fastdds::dds::DomainParticipantQos& qos, bool metatraffic) {
+  eprosima::fastdds::rtps::LocatorList locators;
+  for (const auto& t : qos.transport().user_transports) {
+    if (auto d =
+            std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t)) {
+      const std::unique_ptr<eprosima::fastdds::rtps::TransportInterface> transport(
+          d->create_transport());
+      if (transport != nullptr) {
+        if (metatraffic) {
+          transport->getDefaultMetatrafficUnicastLocators(locators, 0);
+        } else {
+          transport->getDefaultUnicastLocators(locators, 0);
+        }
+      }
+      break;
+    }
+  }
+  return locators;
+}
+
 /// The property a participant profile sets (in <rtps><propertiesPolicy>) to ask for it.
 inline constexpr const char* kUnicastProperty = "coop.unicast";
 
@@ -44,27 +67,17 @@ inline bool apply_unicast_property(eprosima::fastdds::dds::DomainParticipantQos&
     throw DdsError("participant profile '" + profile + "': property " + kUnicastProperty + " is '" +
                    *value + "', not shm");
   }
-  std::shared_ptr<eprosima::fastdds::rtps::SharedMemTransportDescriptor> shm;
-  for (const auto& t : qos.transport().user_transports) {
-    if (auto d =
-            std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t)) {
-      shm = d;
-    }
-  }
   auto& wire = qos.wire_protocol();
-  if (shm == nullptr || !wire.default_unicast_locator_list.empty() ||
+  if (!wire.default_unicast_locator_list.empty() ||
       !wire.builtin.metatrafficUnicastLocatorList.empty()) {
     throw DdsError("participant profile '" + profile + "': " + kUnicastProperty +
-                   "=shm needs a shared-memory transport and no unicast locator lists of its own");
+                   "=shm and unicast locator lists of its own");
   }
-  const std::unique_ptr<eprosima::fastdds::rtps::TransportInterface> transport(
-      shm->create_transport());
-  eprosima::fastdds::rtps::LocatorList meta;
-  eprosima::fastdds::rtps::LocatorList user;
-  if (transport == nullptr || !transport->getDefaultMetatrafficUnicastLocators(meta, 0) ||
-      !transport->getDefaultUnicastLocators(user, 0) || meta.empty() || user.empty()) {
-    throw DdsError("participant profile '" + profile + "': no shared-memory unicast locator for " +
-                   kUnicastProperty + "=shm");
+  const eprosima::fastdds::rtps::LocatorList meta = shm_unicast_locators(qos, true);
+  const eprosima::fastdds::rtps::LocatorList user = shm_unicast_locators(qos, false);
+  if (meta.empty() || user.empty()) {
+    throw DdsError("participant profile '" + profile + "': " + kUnicastProperty +
+                   "=shm needs a shared-memory transport");
   }
   wire.builtin.metatrafficUnicastLocatorList = meta;
   wire.default_unicast_locator_list = user;
