@@ -88,6 +88,9 @@ TEST_F(HostsEnv, ClientOfEveryServerWithUdpOnLoopbackAndTheHostAddress) {
   EXPECT_EQ(qos.transport().user_transports.size(), 2u) << "shared memory kept";
   EXPECT_EQ(qos.wire_protocol().builtin.discovery_config.leaseDuration.seconds, 3)
       << "the rest comes from the XML profile";
+  EXPECT_EQ(discovery.discoveryServer_client_syncperiod,
+            eprosima::fastrtps::Duration_t(0, 100000000))
+      << "clients announce every 100 ms until a server answers";
 }
 
 TEST_F(HostsEnv, OnOneMachineDataGoesOverSharedMemoryAndDiscoveryOverLoopback) {

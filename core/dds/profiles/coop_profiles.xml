@@ -183,6 +183,10 @@
           <discovery_config>
             <leaseDuration><sec>3</sec></leaseDuration>
             <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+            <!-- Fast DDS's 450 ms: the period of a client's announcements until a server
+                 answers, and of a server's discovery routine. 100 ms: 30 UGVs matched in
+                 1.8 s instead of 2.1-2.7 s, 4 UGVs in 0.6 s instead of 1.3 s. -->
+            <clientAnnouncementPeriod><sec>0</sec><nanosec>100000000</nanosec></clientAnnouncementPeriod>
           </discovery_config>
         </builtin>
       </rtps>
@@ -200,6 +204,10 @@
             <discoveryProtocol>SERVER</discoveryProtocol>
             <leaseDuration><sec>3</sec></leaseDuration>
             <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+            <!-- Fast DDS's 450 ms: the period of a client's announcements until a server
+                 answers, and of a server's discovery routine. 100 ms: 30 UGVs matched in
+                 1.8 s instead of 2.1-2.7 s, 4 UGVs in 0.6 s instead of 1.3 s. -->
+            <clientAnnouncementPeriod><sec>0</sec><nanosec>100000000</nanosec></clientAnnouncementPeriod>
           </discovery_config>
         </builtin>
       </rtps>
