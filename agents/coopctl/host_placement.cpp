@@ -135,8 +135,10 @@ TeamPlacement place_team(const scenario::Scenario& s, const std::vector<ProcessS
   } else {
     std::vector<std::string> mine;
     for (const auto& h : p.hosts) {
-      if (std::find(local_addresses.begin(), local_addresses.end(), h.address()) !=
-          local_addresses.end()) {
+      // A loopback host (the only one: the scenario check) is this machine.
+      if (h.address().rfind("127.", 0) == 0 ||
+          std::find(local_addresses.begin(), local_addresses.end(), h.address()) !=
+              local_addresses.end()) {
         mine.push_back(h.name());
       }
     }

@@ -109,6 +109,9 @@ void validate_hosts(const Scenario& s, const Check& check) {
           "must be a unicast address (not 0.0.0.0, multicast or broadcast)");
     check(addresses.insert(h.address()).second, {{"hosts", i}, {"address", -1}},
           "two hosts have the address " + h.address());
+    // A loopback host is this machine: a one-machine team with a discovery server.
+    check(!parsed || (a >> 24) != 127 || s.hosts_size() == 1, {{"hosts", i}, {"address", -1}},
+          "a loopback address (127.x) is this machine: it must be the scenario's only host");
     check(h.discovery_server_port() <= 65535, {{"hosts", i}, {"discovery_server_port", -1}},
           "must be a UDP port (1..65535; 0 = no discovery server on this host)");
     servers += h.discovery_server_port() > 0 ? 1 : 0;

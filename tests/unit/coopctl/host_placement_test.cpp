@@ -109,6 +109,21 @@ TEST(HostPlacement, NoHostsMeansOneMachine) {
   EXPECT_FALSE(place_team(s, plan(s), "", "", {}).distributed());
 }
 
+TEST(HostPlacement, ALoopbackHostIsThisMachineWithItsDiscoveryServer) {
+  const auto s = scenario::parse_scenario(
+      "name: \"t\"\nugvs { id: 1 }\n"
+      "hosts { name: \"here\" address: \"127.0.0.1\" discovery_server_port: 11811 }\n",
+      "t.txtpb");
+  // No interface carries 127.0.0.1 in the address list (loopback is left out of it).
+  const auto p = place_team(s, plan(s), "", "", {"10.0.0.2"});
+  EXPECT_EQ(p.local_host, "here");
+  EXPECT_TRUE(p.remote_hosts().empty()) << "every process runs here";
+  EXPECT_TRUE(p.is_local("sim"));
+  EXPECT_TRUE(p.is_local("ugv_1"));
+  EXPECT_TRUE(p.start_servers);
+  EXPECT_EQ(format_servers(p.servers), "127.0.0.1:11811");
+}
+
 TEST(HostPlacement, CommandLinesTravelWithoutTheLauncherPaths) {
   const std::vector<std::string> argv = {"/b/agents/ugv/coop_ugv", "--scenario", "/s.txtpb", "--id",
                                          "2"};

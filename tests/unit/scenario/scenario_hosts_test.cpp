@@ -56,6 +56,20 @@ TEST(ScenarioHosts, AddressMustBeUnicastIpv4) {
   }
 }
 
+TEST(ScenarioHosts, ALoopbackHostMustBeTheOnlyOne) {
+  std::string text = kTeam;
+  text.replace(text.find("10.213.1.2"), 10, "127.0.0.1");
+  const std::string e = error_of(text);
+  EXPECT_NE(e.find("scn.txtpb:4:"), std::string::npos) << e;
+  EXPECT_NE(e.find("hosts[1].address: a loopback address (127.x) is this machine"),
+            std::string::npos)
+      << e;
+  const Scenario alone = parse_scenario(
+      "name: \"t\"\nhosts { name: \"here\" address: \"127.0.0.1\" discovery_server_port: 1 }\n",
+      "one.txtpb");
+  EXPECT_EQ(alone.hosts(0).address(), "127.0.0.1");
+}
+
 TEST(ScenarioHosts, NameAndPortAreChecked) {
   std::string text = kTeam;
   text.replace(text.find("name: \"b\""), 9, "name: \"b c\"");
