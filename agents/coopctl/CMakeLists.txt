@@ -36,7 +36,7 @@ target_link_libraries(coop_coopctl_sweep PUBLIC coop_scenario coop_coopctl_laten
 coop_project_target(coop_coopctl_sweep)
 target_sources(coopctl PRIVATE sweep_cmd.cpp ping.cpp)
 # Unity batches: bench.cpp, ping.cpp and sweep_cmd.cpp have file-local helpers of the same names
-# (kPongName, self_exe, spawn, find_in_path).
+# (kPongName, spawn; self_executable and find_in_path are shared now).
 set_source_files_properties(bench.cpp ping.cpp sweep_cmd.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(coopctl PRIVATE coop_coopctl_sweep)
 
@@ -56,7 +56,7 @@ add_library(coop_coopctl_scale STATIC scale_stats.cpp)
 target_include_directories(coop_coopctl_scale PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(coop_coopctl_scale PUBLIC coop_scenario coop_coopctl_sweep coop_proto)
 coop_project_target(coop_coopctl_scale)
-target_sources(coopctl PRIVATE scale.cpp)
+target_sources(coopctl PRIVATE scale.cpp local_discovery_server.cpp discovery_probe.cpp)
 set_source_files_properties(
   scale.cpp PROPERTIES COMPILE_DEFINITIONS
                        COOP_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/launch_scripts/scenarios")

@@ -44,7 +44,9 @@
 #include "coop/runtime/logging.hpp"
 #include "coop/runtime/options.hpp"
 #include "coop/runtime/stop.hpp"
+#include "host_placement.hpp"
 #include "sensorsPubSubTypes.h"
+#include "supervisor.hpp"
 
 extern char** environ;
 
@@ -105,6 +107,24 @@ std::string enter_loopback_namespace() {
   }
   close(fd);
   return error;
+}
+
+std::string isolate_network(std::string* where) {
+  std::string others;
+  if (network_is_loopback_only(&others)) {
+    *where = "the caller's network namespace (lo only)";
+    return "";
+  }
+  const std::string why = enter_loopback_namespace();
+  if (!why.empty()) {
+    return "this network namespace has interfaces other than lo (" + others +
+           ") and a fresh one cannot be made (" + why + "); run as root, or inside 'unshare -n'";
+  }
+  if (!network_is_loopback_only(&others)) {
+    return "interfaces other than lo (" + others + ") after unshare";
+  }
+  *where = "a fresh network namespace (lo only)";
+  return "";
 }
 
 namespace {
@@ -566,26 +586,8 @@ std::string read_file(const std::string& path) {
   return s.str();
 }
 
-std::string self_exe() {
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
-  if (n <= 0) throw std::runtime_error("cannot resolve /proc/self/exe");
-  buf[n] = '\0';
-  return buf;
-}
-
 std::string temp_path(const std::string& stem) {
   return "/tmp/coop-bench-" + std::to_string(getpid()) + "-" + stem + ".txt";
-}
-
-std::string find_in_path(const std::string& exe) {
-  const char* path = std::getenv("PATH");
-  std::stringstream dirs(path != nullptr ? path : "/usr/bin:/bin");
-  for (std::string d; std::getline(dirs, d, ':');) {
-    const std::string candidate = (d.empty() ? "." : d) + "/" + exe;
-    if (access(candidate.c_str(), X_OK) == 0) return candidate;
-  }
-  return {};
 }
 
 // ------------------------------------------------------------------------------- the phases
@@ -694,8 +696,8 @@ std::vector<Result> run_probe(const BenchConfig& c, const std::string& impl, int
     for (int hop : far_hops) {
       const std::string log =
           temp_path((hop == 0 ? "pong-" : "relay" + std::to_string(hop) + "-") + impl);
-      std::vector<std::string> argv = {self_exe(), "bench", "--far-end",
-                                       impl,       "--hop", std::to_string(hop)};
+      std::vector<std::string> argv = {self_executable(),  "bench", "--far-end", impl, "--hop",
+                                       std::to_string(hop)};
       argv.insert(argv.end(), common.begin(), common.end());
       far.emplace_back(spawn(argv, log), log);
     }
@@ -859,23 +861,10 @@ int bench_command(int argc, char** argv) {
   }
 
   // The network rule: every byte stays in a namespace that has nothing but lo.
-  std::string network = "the caller's network namespace (lo only)";
-  std::string others;
-  if (!network_is_loopback_only(&others)) {
-    const std::string why = enter_loopback_namespace();
-    if (!why.empty()) {
-      spdlog::error(
-          "coopctl bench: refusing to run: this network namespace has interfaces other than lo "
-          "({}) and a fresh one cannot be made ({}); run as root, or inside 'unshare -n'",
-          others, why);
-      return 1;
-    }
-    network = "a fresh network namespace (lo only)";
-    if (!network_is_loopback_only(&others)) {
-      spdlog::error("coopctl bench: refusing to run: interfaces other than lo ({}) after unshare",
-                    others);
-      return 1;
-    }
+  std::string network;
+  if (const std::string why = isolate_network(&network); !why.empty()) {
+    spdlog::error("coopctl bench: refusing to run: {}", why);
+    return 1;
   }
   dds::route_fastdds_log_to_spdlog();
 

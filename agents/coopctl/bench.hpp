@@ -21,6 +21,11 @@ bool network_is_loopback_only(std::string* others);
 std::string enter_loopback_namespace();
 
 /// `coopctl bench ...`; argv[0] is "bench". Returns the exit code (0, 1 failure, 2 usage).
+/// Runs the caller in a network namespace with nothing but lo: the caller's own if it is one,
+/// else a fresh one (root, and no thread started yet). Returns "" and says which in `where`, or
+/// why it could not (the caller must then not touch DDS).
+std::string isolate_network(std::string* where);
+
 int bench_command(int argc, char** argv);
 
 }  // namespace coop::coopctl

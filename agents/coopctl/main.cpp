@@ -35,6 +35,7 @@
 #include "coop/runtime/options.hpp"
 #include "coop/runtime/stop.hpp"
 #include "coop/scenario/scenario.hpp"
+#include "discovery_probe.hpp"
 #include "faults.hpp"
 #include "host_daemon.hpp"
 #include "host_launch.hpp"
@@ -75,6 +76,8 @@ int usage(int code) {
       "                              rates and losses of real-time teams of N UGVs\n"
       "  bench [--json FILE] [--rate HZ] [--samples N]  one-hop baseline: ddsperf, bare Fast\n"
       "                              DDS, coop (in a loopback-only network namespace)\n"
+      "  discovery-probe [--processes P] [--server] [--json F]  the floor under discovery:\n"
+      "                              P bare processes, when each has matched all the others\n"
       "  export RUN_DIR|FILE.mcap --csv DIR [--topics a,b]  one CSV per topic\n"
       "  compare RUN_A RUN_B [--labels A,B] [--out DIR]  two runs side by side (table, plot)\n"
       "  faults SCENARIO --events K --seed S [--json FILE]  run a fault campaign, judge it\n"
@@ -813,6 +816,9 @@ int main(int argc, char** argv) {
   }
   if (cmd == "bench") {
     return coop::coopctl::bench_command(argc - 1, argv + 1);
+  }
+  if (cmd == "discovery-probe") {
+    return coop::coopctl::discovery_probe_command(argc - 1, argv + 1);
   }
   if (cmd == "scale") {
     return coop::coopctl::scale_command(argc - 1, argv + 1);

@@ -33,6 +33,7 @@
 #include "coop/runtime/stop.hpp"
 #include "coop/scenario/scenario.hpp"
 #include "latency.hpp"
+#include "local_discovery_server.hpp"
 #include "scale_stats.hpp"
 #include "supervisor.hpp"
 #include "team_plan.hpp"
@@ -62,11 +63,8 @@ struct ScaleOptions {
   std::vector<std::string> modes = {"simple", "server"};  ///< discovery modes to measure
 };
 
-/// Discovery through a Fast DDS discovery server: one server on 127.0.0.1 (started here), every
-/// participant of the team a client of it (core/dds profile coop_hosts, configured from
-/// $COOP_DISCOVERY_SERVERS and $COOP_INTERFACE).
-constexpr const char* kServerProgram = "/usr/bin/fast-discovery-server";
-bool server_mode_available() { return access(kServerProgram, X_OK) == 0; }
+// Discovery through a Fast DDS discovery server: one server on 127.0.0.1 (started here), every
+// participant of the team a client of it (local_discovery_server.hpp).
 
 double seconds(const eprosima::fastrtps::Duration_t& d) {
   if (d == eprosima::fastrtps::c_TimeInfinite) {
@@ -282,21 +280,9 @@ scale::ScaleRun measure(int n, const std::string& mode, const ScaleOptions& o,
   std::string profile = o.profile;
   if (server) {
     fs::create_directories(dir);
-    const int port = 20000 + o.domain;
-    infra.start({"discovery_server",
-                 "discovery",
-                 {kServerProgram, "-i", "0", "-l", "127.0.0.1", "-p", std::to_string(port), "-x",
-                  "coop_discovery_server@" + dds::default_profiles_file()},
-                 false});
-    // Inherited by coopctl launch and every process of the team; read by our participant too.
-    setenv(dds::kDiscoveryServersEnv, ("127.0.0.1:" + std::to_string(port)).c_str(), 1);
-    setenv(dds::kInterfaceEnv, "127.0.0.1", 1);
+    // The variables reach coopctl launch and every process of the team, and our participant.
+    start_local_discovery_server(infra, 20000 + o.domain);
     profile = dds::kHostsProfile;
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    if (!infra.poll().empty()) {
-      throw std::runtime_error("the discovery server exited: " +
-                               infra.last_log_line("discovery_server"));
-    }
   }
   run.cores = static_cast<int>(std::thread::hardware_concurrency());
   run.run_dir = fs::absolute(dir).string();
@@ -535,8 +521,7 @@ scale::ScaleRun measure(int n, const std::string& mode, const ScaleOptions& o,
   sup.stop_all(std::chrono::milliseconds(3000));
   infra.stop_all(std::chrono::milliseconds(2000));
   if (server) {
-    unsetenv(dds::kDiscoveryServersEnv);
-    unsetenv(dds::kInterfaceEnv);
+    forget_local_discovery_server();
     if (reuse == nullptr) {
       run.notes.push_back(
           "no simple-discovery run of this size: expected matches from what this discovery "
@@ -630,7 +615,7 @@ int scale_command(int argc, char** argv) {
   parser.add("domain", "DDS domain (default 200 + pid % 32)", &o.domain);
   parser.add("profile", "participant profile of the team", &o.profile);
   parser.add("bin-dir", "build tree with the executables", &o.bin_dir);
-  std::string modes = server_mode_available() ? "simple,server" : "simple";
+  std::string modes = discovery_server_available() ? "simple,server" : "simple";
   parser.add("discovery",
              "comma-separated discovery modes: simple (multicast) | server (a Fast DDS discovery "
              "server on 127.0.0.1; default when fast-discovery-server is installed)",
@@ -647,8 +632,8 @@ int scale_command(int argc, char** argv) {
       if (m != "simple" && m != "server") {
         throw std::invalid_argument("--discovery: '" + m + "' is not simple or server");
       }
-      if (m == "server" && !server_mode_available()) {
-        throw std::invalid_argument(std::string("--discovery server: ") + kServerProgram +
+      if (m == "server" && !discovery_server_available()) {
+        throw std::invalid_argument(std::string("--discovery server: ") + kDiscoveryServerProgram +
                                     " is not installed");
       }
       o.modes.push_back(m);

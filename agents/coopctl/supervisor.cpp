@@ -18,6 +18,16 @@ Supervisor::Supervisor(std::string log_dir, int max_restarts,
 
 Supervisor::~Supervisor() { stop_all(std::chrono::milliseconds(2000)); }
 
+std::string self_executable() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+  if (n <= 0) {
+    throw std::runtime_error("cannot resolve /proc/self/exe (is /proc mounted?)");
+  }
+  buf[n] = '\0';
+  return buf;
+}
+
 std::string Supervisor::log_path(const std::string& name) const {
   return log_dir_ + "/" + name + ".log";
 }

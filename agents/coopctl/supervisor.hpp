@@ -29,6 +29,10 @@ struct SupervisorNote {
   std::string detail;
 };
 
+/// This executable's path (/proc/self/exe), to start more of itself. Throws std::runtime_error
+/// if it cannot be resolved.
+std::string self_executable();
+
 class Supervisor {
  public:
   /// @param restart_delay how long after an unexpected exit a restart happens (a crash loop

@@ -36,6 +36,7 @@
 #include "coop/scenario/scenario.hpp"
 #include "latency.hpp"
 #include "report.hpp"
+#include "supervisor.hpp"
 #include "sweep.hpp"
 #include "team_plan.hpp"
 
@@ -45,12 +46,6 @@ namespace {
 namespace fs = std::filesystem;
 namespace fdds = eprosima::fastdds::dds;
 using Clock = std::chrono::steady_clock;
-
-std::string self_exe() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("coopctl") : p.string();
-}
 
 std::string timestamp() {
   const std::time_t t = std::time(nullptr);
@@ -235,7 +230,7 @@ sweep::CellResult run_cell(const scenario::Scenario& base, const sweep::Cell& ce
   }
   const fs::path run_dir = cell_dir / "run";
   fs::remove_all(run_dir, ec);
-  std::vector<std::string> argv = {self_exe(),
+  std::vector<std::string> argv = {self_executable(),
                                    "launch",
                                    scenario_path,
                                    "--out",

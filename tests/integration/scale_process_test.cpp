@@ -147,5 +147,46 @@ TEST(Scale, BadOptionsExitWithUsage) {
   }
 }
 
+// `coopctl discovery-probe`: a few bare processes, each matched with every other, with simple
+// discovery and (if installed) a discovery server; the figures are ordered and the CPU read.
+TEST(DiscoveryProbe, EveryProbeMatchesEveryOther) {
+  std::vector<std::vector<std::string>> modes = {{}};
+  if (::access("/usr/bin/fast-discovery-server", X_OK) == 0) {
+    modes.push_back({"--server"});
+  }
+  for (const auto& mode : modes) {
+    SCOPED_TRACE(mode.empty() ? "simple" : "server");
+    const std::string json = "/tmp/coop-probe-" + std::to_string(getpid()) + ".json";
+    std::vector<std::string> argv = {coopctl(),     "discovery-probe",
+                                     "--processes", "4",
+                                     "--domain",    std::to_string(unique_domain()),
+                                     "--json",      json};
+    argv.insert(argv.end(), mode.begin(), mode.end());
+    Process probe(argv);
+    const auto rc = probe.wait(60s);
+    ASSERT_TRUE(rc.has_value()) << "coopctl discovery-probe did not finish";
+    ASSERT_EQ(*rc, 0) << probe.stdout_text() << probe.stderr_text();
+    EXPECT_NE(probe.stdout_text().find("matched every peer: 4 / 4"), std::string::npos)
+        << probe.stdout_text();
+    Struct doc;
+    ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(read_file(json), &doc).ok());
+    EXPECT_EQ(number(doc, "matched"), 4.0);
+    EXPECT_EQ(text(doc, "discovery"), mode.empty() ? "simple" : "server");
+    EXPECT_GT(number(doc, "min_s"), 0.0);
+    EXPECT_LE(number(doc, "min_s"), number(doc, "median_s"));
+    EXPECT_LE(number(doc, "median_s"), number(doc, "max_s"));
+    EXPECT_LT(number(doc, "max_s"), 20.0) << "the default timeout";
+    EXPECT_GT(number(doc, "cpu_s"), 0.0);
+    std::filesystem::remove(json);
+  }
+  for (const auto& bad : std::vector<std::vector<std::string>>{
+           {"--processes", "1"}, {"--processes", "120"}, {"--timeout", "0"}}) {
+    Process p({coopctl(), "discovery-probe", bad[0], bad[1]});
+    const auto rc = p.wait(30s);
+    ASSERT_TRUE(rc.has_value());
+    EXPECT_EQ(*rc, 2) << bad[0] << " " << bad[1];
+  }
+}
+
 }  // namespace
 }  // namespace coop::testing
