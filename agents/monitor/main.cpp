@@ -75,6 +75,7 @@ int main(int argc, char** argv) {
           sample.sent_ns = s.header().wall_time_ns();
           sample.received_ns = coop::runtime::wall_time_ns();
           sample.overruns = s.loop_overruns();
+          sample.catch_ups = s.loop_catch_ups();
           sample.rejected = s.rejected_inputs();
           sample.stale = s.stale_events();
           std::lock_guard<std::mutex> lock(mutex);

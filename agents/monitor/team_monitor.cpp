@@ -15,6 +15,7 @@ bool TeamMonitor::on_status(const StatusSample& s) {
   v.detail = s.detail;
   v.alive = true;
   v.overruns = s.overruns;
+  v.catch_ups = s.catch_ups;
   v.rejected = s.rejected;
   v.stale = s.stale;
   ++v.samples_in_window;
@@ -45,7 +46,17 @@ std::vector<std::string> TeamMonitor::report(double interval_s) {
                   static_cast<unsigned long long>(v.stats.last_seq()),
                   static_cast<unsigned long long>(v.stats.lost()), lat.p50_us, lat.p99_us,
                   v.alive ? "alive" : "NOT ALIVE", v.detail.empty() ? "" : "  ", v.detail.c_str());
-    lines.emplace_back(line);
+    std::string text = line;
+    // The agent's own counters (coop/status), when any is not zero.
+    if (v.overruns + v.catch_ups + v.rejected + v.stale > 0) {
+      char counters[160];
+      std::snprintf(
+          counters, sizeof(counters), "  overruns %llu catch-ups %llu rejected %llu stale %llu",
+          static_cast<unsigned long long>(v.overruns), static_cast<unsigned long long>(v.catch_ups),
+          static_cast<unsigned long long>(v.rejected), static_cast<unsigned long long>(v.stale));
+      text += counters;
+    }
+    lines.emplace_back(text);
     v.samples_in_window = 0;
     v.stats.reset_window();
   }

@@ -22,6 +22,7 @@ struct StatusSample {
   std::int64_t sent_ns = 0;      ///< header.wall_time_ns
   std::int64_t received_ns = 0;  ///< local wall clock at reception
   std::uint64_t overruns = 0;
+  std::uint64_t catch_ups = 0;
   std::uint64_t rejected = 0;
   std::uint64_t stale = 0;
 };
@@ -34,6 +35,7 @@ struct AgentView {
   std::uint64_t samples_in_window = 0;
   runtime::StreamStats stats;
   std::uint64_t overruns = 0;
+  std::uint64_t catch_ups = 0;
   std::uint64_t rejected = 0;
   std::uint64_t stale = 0;
 };

@@ -65,6 +65,7 @@ void AgentContext::run_loop(double rate_hz, const std::function<void()>& fn,
   while (loop.wait_next(stop_)) {
     fn();
     overruns_.store(loop.overruns());
+    catch_ups_.store(loop.caught_up());
     loop_rate_hz_.store(loop.measured_rate_hz());
   }
 }
@@ -107,6 +108,7 @@ void AgentContext::publish_status() {
   s.uptime_s(static_cast<double>(now - start_ns_) * 1e-9);
   s.loop_rate_hz(loop_rate_hz_.load());
   s.loop_overruns(overruns_.load());
+  s.loop_catch_ups(catch_ups_.load());
   s.rejected_inputs(rejected_.load());
   s.stale_events(stale_.load());
   s.writers(matches_.writers);

@@ -44,6 +44,19 @@ TEST(TeamMonitor, ReportShowsRateLossAndLatency) {
   EXPECT_NE(m.report(1.0)[0].find("0.0 Hz"), std::string::npos);
 }
 
+TEST(TeamMonitor, ReportShowsTheAgentsCountersWhenAnyIsSet) {
+  TeamMonitor m("monitor");
+  m.on_status(sample("hb", 1));
+  EXPECT_EQ(m.report(1.0)[0].find("overruns"), std::string::npos) << "all zero: not shown";
+  StatusSample s = sample("hb", 2);
+  s.overruns = 3;
+  s.catch_ups = 7;
+  s.rejected = 1;
+  m.on_status(s);
+  EXPECT_NE(m.report(1.0)[0].find("overruns 3 catch-ups 7 rejected 1 stale 0"), std::string::npos)
+      << m.report(1.0)[0];
+}
+
 TEST(TeamMonitor, LivelinessLossShownUntilTheAgentSpeaksAgain) {
   TeamMonitor m("monitor");
   m.on_status(sample("hb", 1));

@@ -91,6 +91,7 @@ class AgentContext {
   std::atomic<std::uint64_t> rejected_{0};
   std::atomic<std::uint64_t> stale_{0};
   std::atomic<std::uint64_t> overruns_{0};
+  std::atomic<std::uint64_t> catch_ups_{0};
   std::atomic<double> loop_rate_hz_{0.0};
   std::atomic<double> sim_time_s_{0.0};
   std::atomic<std::int64_t> last_publish_ns_{0};
