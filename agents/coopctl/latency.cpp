@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -206,8 +207,10 @@ latency::Report latency_from_mcap(const std::string& path, const runtime::QosSet
   std::map<std::string, std::uint64_t> undecoded;  // topic -> messages that did not decode
   std::map<std::string, std::string> wrong_type;   // topic -> recorded schema name
   std::uint64_t no_time = 0;
+  std::optional<std::uint64_t> first_log_ns;  // the origin of window.from_s / to_s
   SampleStamp s;
   const mcap::ScanReport scan = reader.scan([&](const mcap::MessageView& m) {
+    if (!first_log_ns) first_log_ns = m.log_time_ns;
     auto it = by_channel.find(m.channel->id);
     if (it == by_channel.end()) {
       Decoder* d = nullptr;
@@ -240,7 +243,10 @@ latency::Report latency_from_mcap(const std::string& path, const runtime::QosSet
     if (all) {
       all->add(m.channel->topic, s);
     }
-    if (m.log_time_ns >= window.from_ns && m.log_time_ns <= window.to_ns) {
+    const double since_first_s =
+        static_cast<double>(static_cast<std::int64_t>(m.log_time_ns - *first_log_ns)) * 1e-9;
+    if (m.log_time_ns >= window.from_ns && m.log_time_ns <= window.to_ns &&
+        since_first_s >= window.from_s && since_first_s <= window.to_s) {
       collector.add(m.channel->topic, s);
     }
   });
@@ -365,6 +371,11 @@ int latency_command(int argc, char** argv) {
   parser.add("count", "--ping: pings measured", &ping.count);
   parser.add("payload", "--ping: serialized ping size, bytes", &ping.payload_bytes);
   parser.add("wait", "--ping: longest wait for a pong, s", &ping.wait_s);
+  LogWindow window;
+  parser.add("from", "recording: count only messages logged this long after its first, s",
+             &window.from_s);
+  parser.add("to", "recording: ... and at most this long after it, s (inf: to the end)",
+             &window.to_s);
   try {
     if (!parser.parse(argc, argv)) {
       std::fputs(parser.usage().c_str(), stdout);
@@ -378,6 +389,14 @@ int latency_command(int argc, char** argv) {
     runtime::parse_qos_settings(live.qos);
   } catch (const runtime::QosSettingsError& e) {
     std::fprintf(stderr, "coopctl latency: error: --qos: %s\n", e.what());
+    return 2;
+  }
+  if (!(window.from_s >= 0.0) || !(window.to_s > window.from_s)) {
+    std::fprintf(stderr, "coopctl latency: error: --from must be >= 0 and --to greater than it\n");
+    return 2;
+  }
+  if ((is_live || is_ping || is_pong) && (window.from_s > 0.0 || std::isfinite(window.to_s))) {
+    std::fprintf(stderr, "coopctl latency: error: --from and --to apply to a recording\n");
     return 2;
   }
   if (is_ping || is_pong) {
@@ -420,7 +439,7 @@ int latency_command(int argc, char** argv) {
     } else {
       const std::string target = parser.positional()[0];
       path = fs::is_directory(target) ? (fs::path(target) / "recording.mcap").string() : target;
-      report = latency_from_mcap(path);
+      report = latency_from_mcap(path, {}, window);
     }
   } catch (const std::exception& e) {
     spdlog::error("coopctl latency: {}{}", is_live ? "" : "cannot read the recording: ", e.what());

@@ -25,6 +25,9 @@ namespace coop::coopctl {
 struct LogWindow {
   std::uint64_t from_ns = 0;  ///< MCAP log_time, wall clock ns
   std::uint64_t to_ns = std::numeric_limits<std::uint64_t>::max();
+  /// Also, seconds after the recording's first message (`coopctl latency --from/--to`).
+  double from_s = 0.0;
+  double to_s = std::numeric_limits<double>::infinity();
 };
 latency::Report latency_from_mcap(const std::string& path, const runtime::QosSettings& qos = {},
                                   const LogWindow& window = {}, latency::Report* whole = nullptr);

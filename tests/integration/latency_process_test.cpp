@@ -135,6 +135,24 @@ TEST(Latency, LockstepRecordingGivesSaneFigures) {
                                              "coop/sim/ugv_velocity"};
   EXPECT_EQ(chain, expected);
 
+  // A window of the recording (--from/--to, s after its first message): only its messages.
+  const std::string window_json = out + "/window.json";
+  Process win({coopctl(), "latency", out, "--from", "0.5", "--to", "1.5", "--json", window_json});
+  ASSERT_EQ(win.wait(60s).value_or(-1), 0) << win.stdout_text() << win.stderr_text();
+  const Struct windowed = parse_json(window_json);
+  EXPECT_GT(number(windowed, "samples"), 0.0);
+  EXPECT_LT(number(windowed, "samples"), number(report, "samples"));
+  EXPECT_LE(number(windowed, "duration_s"), 1.0 + 1e-6) << "messages of one second only";
+  EXPECT_GT(number(windowed, "duration_s"), 0.5);
+  for (const auto& bad : std::vector<std::vector<std::string>>{
+           {"--from", "2", "--to", "1"}, {"--from", "-1"}, {"--live", "--from", "1"}}) {
+    std::vector<std::string> argv = {coopctl(), "latency"};
+    if (bad[0] != "--live") argv.push_back(out);
+    argv.insert(argv.end(), bad.begin(), bad.end());
+    Process p(argv);
+    EXPECT_EQ(p.wait(30s).value_or(-1), 2) << bad[0] << " " << bad[1];
+  }
+
   // A copy cut in the middle (a killed recorder) is read to its last complete record.
   const std::string cut = out + "/cut.mcap";
   {
