@@ -12,7 +12,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -20,7 +19,6 @@
 #include <spdlog/spdlog.h>
 
 #include "bench.hpp"
-#include "coop/dds/agent.hpp"
 #include "coop/dds/match_watch.hpp"
 #include "coop/dds/participant.hpp"
 #include "coop/dds/reader.hpp"

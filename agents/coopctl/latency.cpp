@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -207,10 +208,24 @@ latency::Report latency_from_mcap(const std::string& path, const runtime::QosSet
   std::map<std::string, std::uint64_t> undecoded;  // topic -> messages that did not decode
   std::map<std::string, std::string> wrong_type;   // topic -> recorded schema name
   std::uint64_t no_time = 0;
-  std::optional<std::uint64_t> first_log_ns;  // the origin of window.from_s / to_s
+  // The window in log time; its relative bounds (from_s, to_s) start at the first message. A
+  // bound is applied only when set, so a message logged a moment before the first one (two
+  // reader threads of the recorder) still counts in a whole-file report.
+  std::uint64_t from_ns = window.from_ns;
+  std::uint64_t to_ns = window.to_ns;
+  bool first_seen = false;
   SampleStamp s;
   const mcap::ScanReport scan = reader.scan([&](const mcap::MessageView& m) {
-    if (!first_log_ns) first_log_ns = m.log_time_ns;
+    if (!first_seen) {
+      first_seen = true;
+      if (window.from_s > 0.0) {
+        from_ns =
+            std::max(from_ns, m.log_time_ns + static_cast<std::uint64_t>(window.from_s * 1e9));
+      }
+      if (std::isfinite(window.to_s)) {
+        to_ns = std::min(to_ns, m.log_time_ns + static_cast<std::uint64_t>(window.to_s * 1e9));
+      }
+    }
     auto it = by_channel.find(m.channel->id);
     if (it == by_channel.end()) {
       Decoder* d = nullptr;
@@ -243,10 +258,7 @@ latency::Report latency_from_mcap(const std::string& path, const runtime::QosSet
     if (all) {
       all->add(m.channel->topic, s);
     }
-    const double since_first_s =
-        static_cast<double>(static_cast<std::int64_t>(m.log_time_ns - *first_log_ns)) * 1e-9;
-    if (m.log_time_ns >= window.from_ns && m.log_time_ns <= window.to_ns &&
-        since_first_s >= window.from_s && since_first_s <= window.to_s) {
+    if (m.log_time_ns >= from_ns && m.log_time_ns <= to_ns) {
       collector.add(m.channel->topic, s);
     }
   });

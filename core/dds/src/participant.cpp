@@ -174,8 +174,9 @@ void apply_hosts_profile(fdds::DomainParticipantQos& qos, const std::string& pro
   // rather than once per transport, and discovery unicast over UDPv4 on 127.0.0.1, which the
   // servers (UDP only) reach.
   auto& wire = qos.wire_protocol();
-  const auto shm = shm_unicast_locators(qos, false);
-  if (address == "127.0.0.1" && !shm.empty() && wire.default_unicast_locator_list.empty() &&
+  const auto shm = address == "127.0.0.1" ? shm_unicast_locators(qos, false)
+                                          : eprosima::fastdds::rtps::LocatorList{};
+  if (!shm.empty() && wire.default_unicast_locator_list.empty() &&
       wire.builtin.metatrafficUnicastLocatorList.empty()) {
     rtps::Locator_t meta;
     meta.kind = LOCATOR_KIND_UDPv4;

@@ -71,7 +71,7 @@ inline bool apply_unicast_property(eprosima::fastdds::dds::DomainParticipantQos&
   if (!wire.default_unicast_locator_list.empty() ||
       !wire.builtin.metatrafficUnicastLocatorList.empty()) {
     throw DdsError("participant profile '" + profile + "': " + kUnicastProperty +
-                   "=shm and unicast locator lists of its own");
+                   "=shm cannot be combined with unicast locator lists of the profile's own");
   }
   const eprosima::fastdds::rtps::LocatorList meta = shm_unicast_locators(qos, true);
   const eprosima::fastdds::rtps::LocatorList user = shm_unicast_locators(qos, false);
