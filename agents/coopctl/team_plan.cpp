@@ -1,5 +1,7 @@
 #include "team_plan.hpp"
 
+#include <fnmatch.h>
+
 #include <charconv>
 #include <cmath>
 #include <optional>
@@ -41,6 +43,35 @@ std::string team_profile(const scenario::Scenario& s, const LaunchOptions& o) {
 std::string team_qos(const scenario::Scenario& s) {
   return runtime::format_qos_settings(scenario::qos_settings(s));
 }
+
+namespace {
+/// scheduling { }: --rt-priority for the first entry matching each process; an entry matching
+/// none is refused (a typo would otherwise leave the chain at the normal policy unnoticed).
+void apply_scheduling(const scenario::Scenario& s, std::vector<ProcessSpec>& plan) {
+  std::vector<bool> used(static_cast<std::size_t>(s.scheduling_size()), false);
+  for (auto& proc : plan) {
+    for (int i = 0; i < s.scheduling_size(); ++i) {
+      if (::fnmatch(s.scheduling(i).process().c_str(), proc.name.c_str(), 0) == 0) {
+        used[static_cast<std::size_t>(i)] = true;
+        if (s.scheduling(i).fifo_priority() > 0) {
+          proc.argv.insert(proc.argv.end(),
+                           {"--rt-priority", std::to_string(s.scheduling(i).fifo_priority())});
+        }
+        break;
+      }
+    }
+  }
+  for (int i = 0; i < s.scheduling_size(); ++i) {
+    if (!used[static_cast<std::size_t>(i)]) {
+      std::string names;
+      for (const auto& proc : plan) names += (names.empty() ? "" : ", ") + proc.name;
+      throw std::invalid_argument("scheduling[" + std::to_string(i) + "]: '" +
+                                  s.scheduling(i).process() +
+                                  "' matches no process of the team (processes: " + names + ")");
+    }
+  }
+}
+}  // namespace
 
 std::vector<ProcessSpec> plan_team(const scenario::Scenario& s, const LaunchOptions& o) {
   if (s.ugvs_size() == 0) {
@@ -181,6 +212,7 @@ std::vector<ProcessSpec> plan_team(const scenario::Scenario& s, const LaunchOpti
     // The simulator starts last so that in realtime mode every agent is already listening.
     add({"sim", "sim", {bin + "sim/app/coop_sim"}, false}, extra);
   }
+  apply_scheduling(s, plan);
   return plan;
 }
 

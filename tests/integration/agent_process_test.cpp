@@ -1,8 +1,10 @@
 // Process-level tests of the foundation: real coop processes exchanging samples over DDS,
 // clean shutdown on signals, and start-up failures with a one-line reason.
+#include <sched.h>
 #include <signal.h>
 
 #include <chrono>
+#include <filesystem>
 #include <string>
 #include <thread>
 
@@ -72,6 +74,39 @@ TEST_P(SignalStop, AgentExitsZeroWithinOneSecond) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Signals, SignalStop, ::testing::Values(SIGINT, SIGTERM));
+
+// --rt-priority: every thread of the process (the logger's, Fast DDS's) runs under SCHED_FIFO,
+// because the policy is set before any of them is created.
+TEST(RealtimePriority, EveryThreadOfTheAgentRunsFifoAtThePriority) {
+  Process hb({heartbeat(), "--domain", std::to_string(unique_domain()), "--rate", "100",
+              "--rt-priority", "7"});
+  const bool running = wait_for_output(hb, "state running", 10s);
+  if (!running && hb.stderr_text().find("Operation not permitted") != std::string::npos) {
+    GTEST_SKIP() << "no permission for SCHED_FIFO here: " << hb.stderr_text();
+  }
+  ASSERT_TRUE(running) << hb.stdout_text() << hb.stderr_text();
+  EXPECT_NE(hb.stdout_text().find("SCHED_FIFO 7"), std::string::npos) << hb.stdout_text();
+  int threads = 0;
+  for (const auto& task :
+       std::filesystem::directory_iterator("/proc/" + std::to_string(hb.pid()) + "/task")) {
+    const pid_t tid = std::stoi(task.path().filename().string());
+    sched_param param{};
+    ASSERT_EQ(sched_getparam(tid, &param), 0) << tid;
+    EXPECT_EQ(sched_getscheduler(tid), SCHED_FIFO) << "thread " << tid;
+    EXPECT_EQ(param.sched_priority, 7) << "thread " << tid;
+    ++threads;
+  }
+  EXPECT_GE(threads, 4) << "the agent and its Fast DDS threads";
+  hb.signal(SIGTERM);
+  EXPECT_EQ(hb.wait(5s).value_or(-1), 0) << hb.stderr_text();
+}
+
+TEST(RealtimePriority, OutOfRangeExitsTwoBeforeStarting) {
+  Process hb({heartbeat(), "--rt-priority", "99"});
+  EXPECT_EQ(hb.wait(10s).value_or(-1), 2);
+  EXPECT_NE(hb.stderr_text().find("--rt-priority must be in 0..98"), std::string::npos)
+      << hb.stderr_text();
+}
 
 TEST(StartupFailure, MissingProfilesFileGivesOneLineReasonAndExitOne) {
   Process hb({heartbeat(), "--profiles-file", "/nonexistent/coop.xml"});

@@ -15,6 +15,7 @@
 #include "coop/runtime/clock.hpp"
 #include "coop/runtime/logging.hpp"
 #include "coop/runtime/rate_loop.hpp"
+#include "coop/runtime/realtime.hpp"
 
 namespace coop::dds {
 
@@ -197,6 +198,10 @@ AgentRunner::AgentRunner(std::string program, std::string role, std::string summ
               "endpoint QoS over the XML profiles, e.g. reliability=reliable,depth=8,"
               "deadline_scale=2,lease_ms=500,transport=udp,preset=NAME (default $COOP_QOS)",
               &common_.qos);
+  parser_.add("rt-priority",
+              "SCHED_FIFO at this priority (1..98) for every thread of the process, set before "
+              "DDS starts (needs root, CAP_SYS_NICE or an rtprio limit); 0: the normal policy",
+              &common_.rt_priority);
 }
 
 int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext&)>& body) {
@@ -231,6 +236,11 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
                  program_.c_str());
     return 2;
   }
+  if (common_.rt_priority < 0 || common_.rt_priority > runtime::kMaxFifoPriority) {
+    std::fprintf(stderr, "%s: error: --rt-priority must be in 0..%d\n", program_.c_str(),
+                 runtime::kMaxFifoPriority);
+    return 2;
+  }
   runtime::QosSettings qos;
   try {
     if (common_.qos.empty()) {
@@ -258,6 +268,11 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
     std::fprintf(stderr, "%s: error: --name '%s' is longer than 31 characters\n", program_.c_str(),
                  name.c_str());
     return 2;
+  }
+  // Before any thread exists (the logger's, Fast DDS's): they inherit the policy.
+  if (const std::string e = runtime::set_fifo_priority(common_.rt_priority); !e.empty()) {
+    std::fprintf(stderr, "%s: start-up failed: --rt-priority: %s\n", program_.c_str(), e.c_str());
+    return 1;
   }
   runtime::setup_logging(name, *level);
   route_fastdds_log_to_spdlog();
@@ -290,9 +305,9 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
           "--lockstep-timeout");
     }
   }
-  spdlog::info("started: role {}, domain {}, participant id {}, profile '{}', {} time, pid {}",
+  spdlog::info("started: role {}, domain {}, participant id {}, profile '{}', {} time, pid {}, {}",
                role_, common_.domain, participant->participant_id(), participant->profile(),
-               common_.time_mode, getpid());
+               common_.time_mode, getpid(), runtime::describe_scheduling());
 
   int rc = 0;
   {

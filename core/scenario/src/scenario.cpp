@@ -12,6 +12,9 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <string>
+
+#include "coop/runtime/realtime.hpp"
 
 namespace coop::scenario {
 namespace {
@@ -128,6 +131,20 @@ void validate_hosts(const Scenario& s, const Check& check) {
           "the scenario lists no hosts (add hosts { name address })");
     check(names.count(p.host()) == 1, {{"placement", i}, {"host", -1}},
           "unknown host '" + p.host() + "' (hosts: " + known + ")");
+  }
+}
+
+/// Field 24: real-time scheduling. Which globs match which process is checked by coopctl.
+template <class Check>
+void validate_scheduling(const Scenario& s, const Check& check) {
+  for (int i = 0; i < s.scheduling_size(); ++i) {
+    const Scheduling& e = s.scheduling(i);
+    check(!e.process().empty(), {{"scheduling", i}, {"process", -1}},
+          "must be a process name or glob (ugv_*, sim)");
+    check(e.fifo_priority() <= static_cast<std::uint32_t>(runtime::kMaxFifoPriority),
+          {{"scheduling", i}, {"fifo_priority", -1}},
+          "must be 1.." + std::to_string(runtime::kMaxFifoPriority) +
+              " (99 is left to the kernel's own threads; 0: the normal policy)");
   }
 }
 
@@ -267,6 +284,7 @@ void validate(const Scenario& s, const Locator& at) {
   }
   validate_hosts(s, check);
   validate_qos(s, check);
+  validate_scheduling(s, check);
   if (s.has_mission()) {
     const Mission& m = s.mission();
     check(finite(m.gamma_star()) && m.gamma_star() > 0.0, {{"mission", -1}, {"gamma_star", -1}},

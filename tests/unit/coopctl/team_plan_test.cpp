@@ -107,6 +107,40 @@ TEST(TeamPlan, HotStandbyControllersAndTheStrongestLeadsTheLockstepChain) {
   EXPECT_THROW(plan_team(s, options()), std::invalid_argument);
 }
 
+TEST(TeamPlan, SchedulingGivesTheFirstMatchingPriorityAndRefusesAnUnusedEntry) {
+  scenario::Scenario s = team(2, false);
+  auto* a = s.add_scheduling();
+  a->set_process("ugv_2");
+  a->set_fifo_priority(0);  // exempted before the glob below
+  auto* b = s.add_scheduling();
+  b->set_process("ugv_*");
+  b->set_fifo_priority(20);
+  auto* c = s.add_scheduling();
+  c->set_process("localizer");
+  c->set_fifo_priority(30);
+  for (const auto& p : plan_team(s, options())) {
+    const auto it = std::find(p.argv.begin(), p.argv.end(), "--rt-priority");
+    if (p.name == "ugv_1") {
+      EXPECT_TRUE(has(p, "--rt-priority", "20"));
+    } else if (p.name == "localizer") {
+      EXPECT_TRUE(has(p, "--rt-priority", "30"));
+    } else {
+      EXPECT_EQ(it, p.argv.end()) << p.name;
+    }
+  }
+  auto* typo = s.add_scheduling();
+  typo->set_process("localiser");
+  typo->set_fifo_priority(30);
+  try {
+    plan_team(s, options());
+    ADD_FAILURE() << "an entry matching no process was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("scheduling[3]: 'localiser' matches no process"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(TeamPlan, NoUgvsIsRefused) {
   EXPECT_THROW(plan_team(scenario::parse_scenario("name: \"e\"\n", "e"), options()),
                std::invalid_argument);

@@ -1,5 +1,5 @@
-// Scenario fields 22-23: the hosts of a team over several machines and the placement of its
-// processes, with located errors.
+// Scenario fields 22-24: the hosts of a team over several machines, the placement of its
+// processes and their real-time scheduling, with located errors.
 #include <gtest/gtest.h>
 
 #include "coop/scenario/scenario.hpp"
@@ -90,6 +90,23 @@ TEST(ScenarioHosts, PlacementNeedsHostsAndAProcess) {
   text.replace(text.find("process: \"ugv_*\""), 16, "process: \"\"");
   e = error_of(text);
   EXPECT_NE(e.find("placement[0].process: must be a process name or glob"), std::string::npos) << e;
+}
+
+TEST(ScenarioScheduling, EntriesParseAndBadOnesAreRejectedWithLineAndField) {
+  const Scenario s = parse_scenario(
+      "name: \"t\"\nscheduling { process: \"ugv_*\" fifo_priority: 20 }\n"
+      "scheduling { process: \"recorder\" }\n",
+      "scn.txtpb");
+  ASSERT_EQ(s.scheduling_size(), 2);
+  EXPECT_EQ(s.scheduling(0).fifo_priority(), 20u);
+  EXPECT_EQ(s.scheduling(1).fifo_priority(), 0u);
+
+  std::string e = error_of("name: \"t\"\n\nscheduling { process: \"sim\" fifo_priority: 99 }\n");
+  EXPECT_NE(e.find("scn.txtpb:3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("scheduling[0].fifo_priority: must be 1..98"), std::string::npos) << e;
+  e = error_of("name: \"t\"\nscheduling { fifo_priority: 5 }\n");
+  EXPECT_NE(e.find("scheduling[0].process: must be a process name or glob"), std::string::npos)
+      << e;
 }
 
 }  // namespace

@@ -34,6 +34,8 @@ struct CommonOptions {
   /// Endpoint QoS settings over the XML profiles (coop/runtime/qos_settings.hpp text form);
   /// default $COOP_QOS. Its transport chooses the participant profile when --profile is not given.
   std::string qos;
+  /// > 0: SCHED_FIFO at this priority for every thread (set before DDS starts); 0: normal.
+  int rt_priority = 0;
 };
 
 /// Handed to an agent's body: identity, participant, stop flag, status reporting and the loop.
