@@ -45,6 +45,14 @@ WorldConfig world_config_from(const scenario::Scenario& s) {
   if (r.has_encoder_hz()) c.sensors.encoders.rate_hz = r.encoder_hz();
   if (r.has_laser_hz()) c.sensors.laser.rate_hz = r.laser_hz();
   if (r.has_ground_truth_hz()) c.sensors.ground_truth.rate_hz = r.ground_truth_hz();
+  const auto& ph = s.sensor_phases();
+  c.sensors.imu.phase_s = ph.imu_s();
+  c.sensors.altimeter.phase_s = ph.altimeter_s();
+  c.sensors.velocity.phase_s = ph.velocity_s();
+  c.sensors.camera.phase_s = ph.camera_s();
+  c.sensors.encoders.phase_s = ph.encoder_s();
+  c.sensors.laser.phase_s = ph.laser_s();
+  c.sensors.ground_truth.phase_s = ph.ground_truth_s();
 
   if (s.ideal_sensors()) {
     c.sensors = c.sensors.without_noise();

@@ -103,8 +103,11 @@ SensorsConfig SensorsConfig::without_noise() const {
 }
 
 bool SampleClock::due(std::uint64_t steps_done) {
+  if (steps_done < phase_steps_) {
+    return false;
+  }
   const auto sample = static_cast<std::uint64_t>(
-      std::floor(static_cast<double>(steps_done) * rate_hz_ / physics_hz_));
+      std::floor(static_cast<double>(steps_done - phase_steps_) * rate_hz_ / physics_hz_));
   if (sample > samples_) {
     samples_ = sample;
     return true;

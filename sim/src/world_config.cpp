@@ -57,6 +57,15 @@ void rate(const std::string& field, double rate_hz, double physics_hz) {
   }
 }
 
+/// A sensor's phase: within its first period (then the samples stay one period apart).
+void phase(const std::string& field, double phase_s, double rate_hz) {
+  non_negative(field, phase_s);
+  if (!(phase_s < 1.0 / rate_hz)) {
+    fail(field, "must be below the sensor's period 1 / rate_hz = " + format(1.0 / rate_hz) + " s",
+         format(phase_s));
+  }
+}
+
 template <typename Derived>
 void finite(const std::string& field, const Eigen::MatrixBase<Derived>& value) {
   for (Eigen::Index i = 0; i < value.size(); ++i) {
@@ -129,6 +138,7 @@ void validate_sensors(const SensorsConfig& s, double physics_hz) {
   if (s.imu.enabled) {
     const std::string f = "sensors.imu.";
     rate(f + "rate_hz", s.imu.rate_hz, physics_hz);
+    phase(f + "phase_s", s.imu.phase_s, s.imu.rate_hz);
     non_negative(f + "attitude_sigma_rad", s.imu.attitude_sigma_rad);
     non_negative(f + "gyro_noise_density_rad_s_sqrt_hz", s.imu.gyro_noise_density_rad_s_sqrt_hz);
     non_negative(f + "gyro_random_walk_rad_s2_sqrt_hz", s.imu.gyro_random_walk_rad_s2_sqrt_hz);
@@ -141,16 +151,19 @@ void validate_sensors(const SensorsConfig& s, double physics_hz) {
   }
   if (s.altimeter.enabled) {
     rate("sensors.altimeter.rate_hz", s.altimeter.rate_hz, physics_hz);
+    phase("sensors.altimeter.phase_s", s.altimeter.phase_s, s.altimeter.rate_hz);
     non_negative("sensors.altimeter.sigma_m", s.altimeter.sigma_m);
   }
   if (s.velocity.enabled) {
     rate("sensors.velocity.rate_hz", s.velocity.rate_hz, physics_hz);
+    phase("sensors.velocity.phase_s", s.velocity.phase_s, s.velocity.rate_hz);
     non_negative("sensors.velocity.sigma_m_s", s.velocity.sigma_m_s);
   }
   if (s.camera.enabled) {
     const CameraConfig& c = s.camera;
     const std::string f = "sensors.camera.";
     rate(f + "rate_hz", c.rate_hz, physics_hz);
+    phase(f + "phase_s", c.phase_s, c.rate_hz);
     if (c.width_px == 0) {
       fail(f + "width_px", "must be > 0", "0");
     }
@@ -184,6 +197,7 @@ void validate_sensors(const SensorsConfig& s, double physics_hz) {
   }
   if (s.encoders.enabled) {
     rate("sensors.encoders.rate_hz", s.encoders.rate_hz, physics_hz);
+    phase("sensors.encoders.phase_s", s.encoders.phase_s, s.encoders.rate_hz);
     non_negative("sensors.encoders.angle_sigma_rad", s.encoders.angle_sigma_rad);
     non_negative("sensors.encoders.rate_sigma_rad_s", s.encoders.rate_sigma_rad_s);
   }
@@ -191,6 +205,7 @@ void validate_sensors(const SensorsConfig& s, double physics_hz) {
     const LaserConfig& l = s.laser;
     const std::string f = "sensors.laser.";
     rate(f + "rate_hz", l.rate_hz, physics_hz);
+    phase(f + "phase_s", l.phase_s, l.rate_hz);
     if (l.rays == 0 || l.rays > kMaxLaserRays) {
       fail(f + "rays", "must be in [1, " + std::to_string(kMaxLaserRays) + "]",
            std::to_string(l.rays));
@@ -209,6 +224,7 @@ void validate_sensors(const SensorsConfig& s, double physics_hz) {
   }
   if (s.ground_truth.enabled) {
     rate("sensors.ground_truth.rate_hz", s.ground_truth.rate_hz, physics_hz);
+    phase("sensors.ground_truth.phase_s", s.ground_truth.phase_s, s.ground_truth.rate_hz);
   }
 }
 

@@ -234,6 +234,18 @@ void validate(const Scenario& s, const Locator& at) {
     check(finite(value) && value > 0.0 && value <= 100000.0, {{"rates", -1}, {field->name(), -1}},
           "must be a rate in (0, 100000] Hz");
   }
+  const SensorPhases& ph = s.sensor_phases();
+  const pb::Reflection* phases_refl = ph.GetReflection();
+  const pb::Descriptor* phases_desc = ph.GetDescriptor();
+  for (int f = 0; f < phases_desc->field_count(); ++f) {
+    const pb::FieldDescriptor* field = phases_desc->field(f);
+    if (phases_refl->HasField(ph, field)) {
+      const double value = phases_refl->GetDouble(ph, field);
+      check(finite(value) && value >= 0.0 && value < 1.0,
+            {{"sensor_phases", -1}, {field->name(), -1}},
+            "must be in [0, 1) s (and below the sensor's period)");
+    }
+  }
   if (s.has_command_timeout_s()) {
     check(finite(s.command_timeout_s()) && s.command_timeout_s() > 0.0, {{"command_timeout_s", -1}},
           "must be > 0");

@@ -70,6 +70,17 @@ TEST(Scenario, FaultScheduleValuesAreChecked) {
   EXPECT_NE(e.find("campaign.events: at most 1000 events"), std::string::npos) << e;
 }
 
+TEST(Scenario, SensorPhasesParseAndANegativeOneIsRejectedWithLineAndField) {
+  const Scenario s = parse_scenario(
+      std::string(kGood) + "sensor_phases { imu_s: 0.002 encoder_s: 0.005 }\n", "scn.txtpb");
+  EXPECT_DOUBLE_EQ(s.sensor_phases().imu_s(), 0.002);
+  EXPECT_DOUBLE_EQ(s.sensor_phases().encoder_s(), 0.005);
+  EXPECT_FALSE(s.sensor_phases().has_camera_s());
+  const std::string e = error_of(std::string(kGood) + "sensor_phases { camera_s: -0.001 }\n");
+  EXPECT_NE(e.find("sensor_phases.camera_s: must be in [0, 1) s"), std::string::npos) << e;
+  EXPECT_NE(e.find("scn.txtpb:"), std::string::npos) << e;
+}
+
 TEST(Scenario, NonPositiveGainRejected) {
   std::string text = kGood;
   text.replace(text.find("k_p { x: 1"), 10, "k_p { x: 0");

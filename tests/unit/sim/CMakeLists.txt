@@ -22,3 +22,10 @@ if(TARGET coop_control)
     SOURCES camera_projection_test.cpp
     LIBS coop_sim_model coop_control)
 endif()
+
+# The scenario file's mapping onto the world configuration (coop_sim_scenario).
+if(TARGET coop_sim_scenario)
+  coop_add_unit_test(coop_sim_scenario_test
+    SOURCES scenario_world_test.cpp
+    LIBS coop_sim_scenario)
+endif()

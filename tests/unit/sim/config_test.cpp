@@ -142,6 +142,12 @@ const BadValue kBadValues[] = {
     {"InfiniteUgvPosition",
      [](WorldConfig& c) { c.ugvs[1].position_m.y() = std::numeric_limits<double>::infinity(); },
      "ugvs[1].position_m"},
+    {"CameraPhaseOfAWholePeriod", [](WorldConfig& c) { c.sensors.camera.phase_s = 1.0 / 30.0; },
+     "sensors.camera.phase_s: must be below the sensor's period"},
+    {"NegativeImuPhase", [](WorldConfig& c) { c.sensors.imu.phase_s = -0.001; },
+     "sensors.imu.phase_s"},
+    {"NanEncoderPhase", [](WorldConfig& c) { c.sensors.encoders.phase_s = kNan; },
+     "sensors.encoders.phase_s"},
 };
 
 INSTANTIATE_TEST_SUITE_P(WorldConfig, RejectsBadValue, ::testing::ValuesIn(kBadValues),

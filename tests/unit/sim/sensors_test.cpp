@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "coop/sim/sensors.hpp"
 #include "coop/sim/world.hpp"
@@ -49,6 +50,50 @@ TEST(Sensors, SampleClockHasNoDrift) {
     samples += clock.due(step);
   }
   EXPECT_EQ(samples, 108000U);
+}
+
+TEST(Sensors, APhaseShiftsEverySampleByWholeStepsAndKeepsTheRate) {
+  SampleClock plain(100.0, 1000.0);
+  SampleClock shifted(100.0, 1000.0, 0.0032);  // 3.2 steps: rounded to 3
+  std::vector<std::uint64_t> a;
+  std::vector<std::uint64_t> b;
+  for (std::uint64_t step = 1; step <= 1000; ++step) {
+    if (plain.due(step)) a.push_back(step);
+    if (shifted.due(step)) b.push_back(step);
+  }
+  ASSERT_EQ(a.size(), 100U);
+  ASSERT_EQ(b.size(), 99U);  // the hundredth falls at step 1003
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    EXPECT_EQ(b[i], a[i] + 3) << i;
+  }
+}
+
+// Staggered phases: the camera samples alone, in a physics step where no other sensor does.
+TEST(Sensors, StaggeredPhasesKeepTheCameraStepFreeOfOtherSensors) {
+  WorldConfig config;
+  add_ugv_at_axle(config, 1, {0.0, 0.0}, 0.0);
+  config.sensors.camera.rate_hz = 100.0;
+  config.sensors.imu.phase_s = 0.002;
+  config.sensors.altimeter.phase_s = 0.004;
+  config.sensors.velocity.phase_s = 0.014;
+  config.sensors.encoders.phase_s = 0.005;
+  config.sensors.laser.phase_s = 0.003;
+  config.sensors.ground_truth.phase_s = 0.008;
+  World world(config);
+  int camera = 0;
+  int others = 0;
+  for (int k = 0; k < 1000; ++k) {
+    const StepOutput& out = world.step();
+    bool other = out.imu.fresh || out.altimeter.fresh || out.velocity.fresh ||
+                 out.ground_truth.fresh || out.ugvs[0].encoders.fresh || out.ugvs[0].scan.fresh;
+    others += other ? 1 : 0;
+    if (out.camera.fresh) {
+      ++camera;
+      EXPECT_FALSE(other) << "step " << k;
+    }
+  }
+  EXPECT_EQ(camera, 100);
+  EXPECT_GT(others, 300);  // imu 200 Hz, encoders and ground truth 100 Hz, ... all sampled
 }
 
 TEST(Sensors, IdealSensorsReadTheTruth) {

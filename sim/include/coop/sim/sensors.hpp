@@ -4,6 +4,7 @@
 /// Gazebo-like values; their sources are listed in sim/README.md.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -25,6 +26,7 @@ namespace coop::sim {
 struct ImuConfig {
   bool enabled = true;
   double rate_hz = 200.0;
+  double phase_s = 0.0;                ///< samples at phase_s + n / rate_hz (a whole physics step)
   double attitude_sigma_rad = 0.0035;  ///< per-axis rotation noise of the attitude estimate
   double gyro_noise_density_rad_s_sqrt_hz = 2.0 * 35.0 / 3600.0 / 180.0 * 3.14159265358979;
   double gyro_random_walk_rad_s2_sqrt_hz = 2.0 * 4.0 / 3600.0 / 180.0 * 3.14159265358979;
@@ -40,6 +42,7 @@ struct ImuConfig {
 struct AltimeterConfig {
   bool enabled = true;
   double rate_hz = 50.0;
+  double phase_s = 0.0;   ///< samples at phase_s + n / rate_hz (a whole physics step)
   double sigma_m = 0.02;  ///< lidar-rangefinder class
 };
 
@@ -50,6 +53,7 @@ struct AltimeterConfig {
 struct VelocitySensorConfig {
   bool enabled = true;
   double rate_hz = 50.0;
+  double phase_s = 0.0;  ///< samples at phase_s + n / rate_hz (a whole physics step)
   double sigma_m_s = 0.02;
 };
 
@@ -59,6 +63,7 @@ struct VelocitySensorConfig {
 struct CameraConfig {
   bool enabled = true;
   double rate_hz = 30.0;
+  double phase_s = 0.0;  ///< samples at phase_s + n / rate_hz (a whole physics step)
   std::uint32_t width_px = 640;
   std::uint32_t height_px = 480;
   double fx_px = 320.0;  ///< 90 deg horizontal field of view at 640 px
@@ -84,6 +89,7 @@ struct CameraConfig {
 struct EncoderConfig {
   bool enabled = true;
   double rate_hz = 100.0;
+  double phase_s = 0.0;  ///< samples at phase_s + n / rate_hz (a whole physics step)
   std::uint32_t ticks_per_revolution = 2765;  ///< Khepera III; 0 = no quantization
   double angle_sigma_rad = 0.0;
   double rate_sigma_rad_s = 0.05;
@@ -97,6 +103,7 @@ struct EncoderConfig {
 struct LaserConfig {
   bool enabled = true;
   double rate_hz = 10.0;
+  double phase_s = 0.0;  ///< samples at phase_s + n / rate_hz (a whole physics step)
   std::uint32_t rays = 241;
   double fov_rad = 240.0 / 180.0 * 3.14159265358979323846;
   double range_min_m = 0.02;
@@ -115,6 +122,7 @@ struct LaserConfig {
 struct GroundTruthConfig {
   bool enabled = true;
   double rate_hz = 100.0;
+  double phase_s = 0.0;  ///< samples at phase_s + n / rate_hz (a whole physics step)
 };
 
 /// All sensors.
@@ -133,18 +141,22 @@ struct SensorsConfig {
 };
 
 /// Decides at which physics steps a sensor of rate_hz samples: at the end of step k (time
-/// (k + 1) dt) when floor((k + 1) rate / physics) advances. Computed from the step count, so
-/// there is no drift; exact for integer rates.
+/// (k + 1) dt) when floor((k + 1 - p) rate / physics) advances, p = phase_s in physics steps
+/// (rounded). Computed from the step count, so there is no drift; exact for integer rates.
 class SampleClock {
  public:
   SampleClock() = default;
-  SampleClock(double rate_hz, double physics_hz) : rate_hz_(rate_hz), physics_hz_(physics_hz) {}
+  SampleClock(double rate_hz, double physics_hz, double phase_s = 0.0)
+      : rate_hz_(rate_hz),
+        physics_hz_(physics_hz),
+        phase_steps_(static_cast<std::uint64_t>(std::llround(phase_s * physics_hz))) {}
   /// True when a sample is due at step count `steps_done` (steps completed so far).
   bool due(std::uint64_t steps_done);
 
  private:
   double rate_hz_ = 0.0;
   double physics_hz_ = 1.0;
+  std::uint64_t phase_steps_ = 0;
   std::uint64_t samples_ = 0;
 };
 
