@@ -577,6 +577,15 @@ scale::ScaleRun measure(int n, const std::string& mode, const ScaleOptions& o,
       run.tap_chain_p99_us = f->e2e_first_us.p99;
     }
   }
+  {
+    std::ifstream sim_log(fs::path(run.run_dir) / "logs" / "sim.log");
+    std::stringstream text;
+    text << sim_log.rdbuf();
+    if (!scale::parse_sim_chain(text.str(), run.sim_chain_samples, run.sim_chain_p50_us,
+                                run.sim_chain_p99_us)) {
+      run.notes.push_back("the simulator logged no chain figures (logs/sim.log)");
+    }
+  }
   if (const latency::TopicFigures* f = report.find(run.chain_topic)) {
     run.chain_samples = f->e2e_first_us.count;
     run.chain_p50_us = f->e2e_first_us.p50;

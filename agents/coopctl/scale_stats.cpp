@@ -429,7 +429,7 @@ std::string format_table(const std::vector<ScaleRun>& runs) {
   std::ostringstream out;
   out << "   N discovery procs agents | matched in (after last start) last agent   | PSS MB "
          "agent mean/max | threads min/max | CPU team / all | streams held  lost | chain "
-         "p50/p99 us (tap)\n";
+         "p50/p99 us at the sim\n";
   for (const ScaleRun& r : runs) {
     double pss_sum = 0.0;
     double pss_max = 0.0;
@@ -465,8 +465,10 @@ std::string format_table(const std::vector<ScaleRun>& runs) {
         r.discovery.complete ? r.discovery.last_agent.c_str() : "(not all matched)",
         agents > 0 ? pss_sum / agents : 0.0, pss_max, th_min, th_max, r.cpu_team_pct, r.cpu_all_pct,
         held, static_cast<int>(r.streams.size()), static_cast<unsigned long long>(r.lost),
-        (r.tap_chain_samples > 0
-             ? fmt("%.0f", r.tap_chain_p50_us) + " / " + fmt("%.0f", r.tap_chain_p99_us)
+        (r.sim_chain_samples > 0
+             ? fmt("%.0f", r.sim_chain_p50_us) + " / " + fmt("%.0f", r.sim_chain_p99_us)
+         : r.tap_chain_samples > 0
+             ? fmt("%.0f", r.tap_chain_p50_us) + " / " + fmt("%.0f", r.tap_chain_p99_us) + " (tap)"
              : std::string("-"))
             .c_str());
     out << line;
@@ -480,6 +482,12 @@ std::string format_table(const std::vector<ScaleRun>& runs) {
           << fmt("%.0f", r.tap_chain_p50_us) << " us p99 " << fmt("%.0f", r.tap_chain_p99_us)
           << " us (" << r.tap_chain_samples << "); recorder p50 " << fmt("%.0f", r.chain_p50_us)
           << " us p99 " << fmt("%.0f", r.chain_p99_us) << " us (" << r.chain_samples << ")\n";
+    }
+    if (r.sim_chain_samples > 0) {
+      out << "  chain camera -> UGV command received by the simulator (first derived, per robot, "
+             "whole run): p50 "
+          << fmt("%.0f", r.sim_chain_p50_us) << " us p99 " << fmt("%.0f", r.sim_chain_p99_us)
+          << " us (" << r.sim_chain_samples << ")\n";
     }
     out << "  rates and losses over the steady window: " << r.lost
         << " sample(s) lost; over the whole recording (start-up and stop included) "
@@ -599,7 +607,10 @@ std::string to_json(const std::vector<ScaleRun>& runs, const std::string& machin
         << ", \"p99_us\": " << json_number(r.chain_p99_us)
         << ", \"tap_samples\": " << r.tap_chain_samples
         << ", \"tap_p50_us\": " << json_number(r.tap_chain_p50_us)
-        << ", \"tap_p99_us\": " << json_number(r.tap_chain_p99_us) << "},\n     \"notes\": [";
+        << ", \"tap_p99_us\": " << json_number(r.tap_chain_p99_us)
+        << ", \"sim_samples\": " << r.sim_chain_samples
+        << ", \"sim_p50_us\": " << json_number(r.sim_chain_p50_us)
+        << ", \"sim_p99_us\": " << json_number(r.sim_chain_p99_us) << "},\n     \"notes\": [";
     for (std::size_t k = 0; k < r.notes.size(); ++k) {
       out << (k == 0 ? "" : ", ") << json_string(r.notes[k]);
     }
@@ -629,6 +640,30 @@ std::vector<int> parse_sizes(const std::string& text) {
     throw std::invalid_argument("no team size given");
   }
   return out;
+}
+
+bool parse_sim_chain(const std::string& log_text, std::uint64_t& samples, double& p50_us,
+                     double& p99_us) {
+  const std::string key = "chain camera -> UGV command received by the simulator";
+  const std::size_t at = log_text.rfind(key);
+  if (at == std::string::npos) {
+    return false;
+  }
+  const std::size_t end = log_text.find('\n', at);
+  const std::string line = log_text.substr(at, end == std::string::npos ? end : end - at);
+  const std::size_t n = line.find(": n ");
+  unsigned long long count = 0;
+  double p50 = 0.0;
+  double p90 = 0.0;
+  double p99 = 0.0;
+  if (n == std::string::npos || std::sscanf(line.c_str() + n, ": n %llu p50 %lf p90 %lf p99 %lf",
+                                            &count, &p50, &p90, &p99) != 4) {
+    return false;
+  }
+  samples = count;
+  p50_us = p50;
+  p99_us = p99;
+  return true;
 }
 
 }  // namespace coop::coopctl::scale

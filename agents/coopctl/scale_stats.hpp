@@ -227,8 +227,18 @@ struct ScaleRun {
   double tap_chain_p50_us = 0.0;
   double tap_chain_p99_us = 0.0;
   std::uint64_t tap_chain_samples = 0;
+  /// The same chain where it ends, the simulator receiving the command (its log line, the whole
+  /// run; parse_sim_chain): the definition, and free of the observers' scheduling.
+  double sim_chain_p50_us = 0.0;
+  double sim_chain_p99_us = 0.0;
+  std::uint64_t sim_chain_samples = 0;
   std::vector<std::string> notes;
 };
+
+/// The chain figures of coop_sim's "chain camera -> UGV command received by the simulator"
+/// log line in `log_text` (the last one): count, p50, p99. False when there is none.
+bool parse_sim_chain(const std::string& log_text, std::uint64_t& samples, double& p50_us,
+                     double& p99_us);
 
 /// Per-role summary of the process figures (roles in first-seen order).
 std::vector<RoleFigures> summarize_roles(const std::vector<ProcessFigures>& processes,

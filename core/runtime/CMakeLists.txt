@@ -8,7 +8,8 @@ add_library(coop_runtime ${COOP_CORE_LIBRARY_TYPE}
   src/stream_stats.cpp
   src/marks.cpp
   src/qos_settings.cpp
-  src/realtime.cpp)
+  src/realtime.cpp
+  src/chain_latency.cpp)
 target_include_directories(coop_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(coop_runtime PUBLIC spdlog::spdlog Threads::Threads)
 coop_project_target(coop_runtime)

@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "coop/dds/step_driver.hpp"
+#include "coop/runtime/clock.hpp"
 #include "coop/runtime/decimator.hpp"
 #include "coop/runtime/rate_loop.hpp"
 
@@ -108,6 +109,7 @@ SimNode::SimNode(dds::AgentContext& ctx, const WorldConfig& config, const SimNod
     ugv_velocity_reader_ = std::make_unique<dds::Reader<coop::UgvVelocityCommand>>(
         p, dds::topics::kUgvActuation,
         [this](const coop::UgvVelocityCommand& m, const eprosima::fastdds::dds::SampleInfo&) {
+          const std::int64_t received_ns = runtime::wall_time_ns();
           const auto& v = m.velocity_m_s();
           if (!finite(v.x()) || !finite(v.y()) || !finite(m.header().sim_time_s()) ||
               !finite(m.valid_for_s())) {
@@ -128,6 +130,7 @@ SimNode::SimNode(dds::AgentContext& ctx, const WorldConfig& config, const SimNod
           c.stamp_s = m.header().sim_time_s();
           c.velocity_m_s = {v.x(), v.y()};
           c.valid_for_s = m.valid_for_s();
+          note_chain(c.robot_id, m.header().origin(), received_ns);
           std::lock_guard<std::mutex> lock(pending_mutex_);
           pending_.ugv_velocities[c.robot_id] = c;
         });
@@ -155,6 +158,7 @@ SimNode::SimNode(dds::AgentContext& ctx, const WorldConfig& config, const SimNod
     wheel_reader_ = std::make_unique<dds::Reader<coop::WheelSpeedCommand>>(
         p, dds::topics::kWheelCmd,
         [this](const coop::WheelSpeedCommand& m, const eprosima::fastdds::dds::SampleInfo&) {
+          const std::int64_t received_ns = runtime::wall_time_ns();
           if (!finite(m.left_rad_s()) || !finite(m.right_rad_s()) ||
               !finite(m.header().sim_time_s())) {
             reject("non-finite wheel command");
@@ -175,6 +179,7 @@ SimNode::SimNode(dds::AgentContext& ctx, const WorldConfig& config, const SimNod
           c.stamp_s = m.header().sim_time_s();
           c.left_rad_s = m.left_rad_s();
           c.right_rad_s = m.right_rad_s();
+          note_chain(c.robot_id, m.header().origin(), received_ns);
           std::lock_guard<std::mutex> lock(pending_mutex_);
           pending_.wheels[c.robot_id] = c;
         });
@@ -250,6 +255,22 @@ void SimNode::reject(const std::string& what) {
                      ? "; no other rejection reason will be logged"
                      : "");
   }
+}
+
+void SimNode::note_chain(std::uint32_t robot_id, const coop::Origin& origin,
+                         std::int64_t received_ns) {
+  if (origin.sender().to_string() != ctx_.participant().name()) {
+    return;  // not derived from our camera (a UGV's own re-send, or another origin)
+  }
+  std::lock_guard<std::mutex> lock(chain_mutex_);
+  chain_.add(robot_id, origin.seq(), origin.wall_time_ns(), received_ns);
+}
+
+std::string SimNode::chain_summary(const runtime::LatencySummary& s) const {
+  char line[160];
+  std::snprintf(line, sizeof(line), "n %llu p50 %.0f p90 %.0f p99 %.0f max %.0f us",
+                static_cast<unsigned long long>(s.count), s.p50_us, s.p90_us, s.p99_us, s.max_us);
+  return line;
 }
 
 bool SimNode::from_future(double stamp_s) const {
@@ -406,6 +427,11 @@ void SimNode::publish_clock(std::uint64_t tick, bool running,
 
 void SimNode::update_status() {
   const SimStats& s = world_.stats();
+  runtime::LatencySummary chain;
+  {
+    std::lock_guard<std::mutex> lock(chain_mutex_);
+    chain = chain_.take_window();
+  }
   char line[160];
   std::snprintf(line, sizeof(line),
                 "t %.2f s rtf %.2f cmd uav %s ugv %u/%zu stale %llu/%llu contacts %llu%s",
@@ -415,7 +441,13 @@ void SimNode::update_status() {
                 static_cast<unsigned long long>(s.ugv_stale_events),
                 static_cast<unsigned long long>(s.contacts),
                 lockstep_timeouts_ > 0 ? " lockstep-timeouts" : "");
-  ctx_.set_detail(line);
+  std::string detail = line;
+  if (chain.count > 0) {  // the camera-to-wheel chain over this status period, as received here
+    char c[48];
+    std::snprintf(c, sizeof(c), " chain p50/p99 %.0f/%.0f us", chain.p50_us, chain.p99_us);
+    detail += c;
+  }
+  ctx_.set_detail(detail);
 }
 
 int SimNode::run() {
@@ -428,6 +460,16 @@ int SimNode::run() {
       "events {}, rejected commands {}, contacts {}",
       world_.sim_time_s(), s.steps, s.uav_stale_events, s.ugv_stale_events,
       ctx_.rejected() + s.rejected_commands, s.contacts);
+  std::lock_guard<std::mutex> lock(chain_mutex_);
+  if (chain_.count() > 0) {
+    runtime::LatencySummary total = chain_.total();  // percentiles of a uniform sample
+    total.count = chain_.count();
+    // One line that coopctl scale reads back (scale_stats.hpp parse_sim_chain).
+    spdlog::info(
+        "chain camera -> UGV command received by the simulator (first per frame and "
+        "robot, whole run): {}",
+        chain_summary(total));
+  }
   return rc;
 }
 

@@ -21,6 +21,7 @@
 #include "coop/dds/agent.hpp"
 #include "coop/dds/reader.hpp"
 #include "coop/dds/writer.hpp"
+#include "coop/runtime/chain_latency.hpp"
 #include "coop/runtime/marks.hpp"
 #include "coop/sim/world.hpp"
 
@@ -67,6 +68,10 @@ class SimNode {
   void lockstep_event(const std::string& agent, const std::string& detail);
   void publish_lockstep_events();
   void update_status();
+  /// A UGV command (wheel speeds, or velocity in ideal kinematics) derived from our own camera
+  /// frame: the chain camera -> estimate -> command -> wheel command, ended here.
+  void note_chain(std::uint32_t robot_id, const coop::Origin& origin, std::int64_t received_ns);
+  std::string chain_summary(const runtime::LatencySummary& s) const;
   /// After every tick: the status every `status_every` ticks, and the stop once `done`.
   void end_tick(std::uint64_t& ticks_since_status, std::uint64_t status_every, bool done);
 
@@ -79,6 +84,8 @@ class SimNode {
 
   std::mutex pending_mutex_;
   PendingCommands pending_;
+  std::mutex chain_mutex_;
+  runtime::ChainLatency chain_;
   std::set<std::string> rejected_kinds_logged_;
   std::atomic<double> sim_time_s_{0.0};  ///< world time, for the commands' reader threads
 

@@ -42,10 +42,10 @@ std::uint64_t StreamStats::lost() const {
   return span > received_ ? span - received_ : 0;
 }
 
-LatencySummary StreamStats::window_latency() const { return summarize(window_); }
-LatencySummary StreamStats::total_latency() const { return summarize(all_); }
+LatencySummary StreamStats::window_latency() const { return summarize_latency_us(window_); }
+LatencySummary StreamStats::total_latency() const { return summarize_latency_us(all_); }
 
-LatencySummary StreamStats::summarize(std::vector<double> samples_us) {
+LatencySummary summarize_latency_us(std::vector<double> samples_us) {
   LatencySummary s;
   if (samples_us.empty()) {
     return s;

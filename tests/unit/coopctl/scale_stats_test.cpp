@@ -380,7 +380,15 @@ TEST(Output, TableAndJsonCarryTheFigures) {
   r.lost = 3;
   r.lost_whole_run = 7;
   r.notes = {"a \"quoted\" note"};
+  r.sim_chain_samples = 4000;
+  r.sim_chain_p50_us = 512.0;
+  r.sim_chain_p99_us = 1430.0;
   const std::string table = scale::format_table({r});
+  EXPECT_NE(table.find("512 / 1430"), std::string::npos) << table;  // the simulator's figure
+  EXPECT_NE(table.find("received by the simulator (first derived, per robot, whole run): p50 512 "
+                       "us p99 1430 us (4000)"),
+            std::string::npos)
+      << table;
   EXPECT_NE(table.find("1.234 s"), std::string::npos);
   EXPECT_NE(table.find("ugv_3"), std::string::npos);
   EXPECT_NE(table.find("coop/uav/camera"), std::string::npos);  // the stream that fell short
@@ -395,4 +403,27 @@ TEST(Output, TableAndJsonCarryTheFigures) {
   EXPECT_NE(json.find("\"holds\": false"), std::string::npos);
   EXPECT_NE(json.find("\"lost\": 3, \"lost_whole_run\": 7"), std::string::npos) << json;
   EXPECT_NE(json.find("a \\\"quoted\\\" note"), std::string::npos);
+  EXPECT_NE(json.find("\"sim_samples\": 4000, \"sim_p50_us\": 512, \"sim_p99_us\": 1430"),
+            std::string::npos)
+      << json;
+}
+
+TEST(SimChain, TheSimulatorsLastChainLineIsParsed) {
+  const std::string log =
+      "[info] world: 4 UGV(s)\n"
+      "[info] chain camera -> UGV command received by the simulator (first per frame and robot, "
+      "whole run): n 10 p50 900 p90 1000 p99 1100 max 1200 us\n"
+      "[info] chain camera -> UGV command received by the simulator (first per frame and robot, "
+      "whole run): n 4003 p50 498 p90 870 p99 1380 max 2950 us\n"
+      "[info] stopped (exit code 0)\n";
+  std::uint64_t n = 0;
+  double p50 = 0.0;
+  double p99 = 0.0;
+  ASSERT_TRUE(scale::parse_sim_chain(log, n, p50, p99));
+  EXPECT_EQ(n, 4003U);
+  EXPECT_DOUBLE_EQ(p50, 498.0);
+  EXPECT_DOUBLE_EQ(p99, 1380.0);
+  EXPECT_FALSE(scale::parse_sim_chain("[info] stopped (exit code 0)\n", n, p50, p99));
+  EXPECT_FALSE(scale::parse_sim_chain(
+      "chain camera -> UGV command received by the simulator: n x\n", n, p50, p99));
 }

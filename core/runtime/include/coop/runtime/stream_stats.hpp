@@ -18,6 +18,9 @@ struct LatencySummary {
   double jitter_us = 0.0;  ///< standard deviation of the latency
 };
 
+/// Percentiles, mean and jitter of latencies in microseconds (count 0 for none).
+LatencySummary summarize_latency_us(std::vector<double> samples_us);
+
 /// Statistics of one writer's sequence-numbered stream, as seen by one reader.
 class StreamStats {
  public:
@@ -38,8 +41,6 @@ class StreamStats {
   void reset_window() { window_.clear(); }
 
  private:
-  static LatencySummary summarize(std::vector<double> samples_us);
-
   std::uint64_t received_ = 0;
   std::uint64_t first_seq_ = 0;
   std::uint64_t max_seq_ = 0;
