@@ -127,6 +127,12 @@ TEST(Scale, SmallRealtimeTeamGivesSaneFigures) {
     EXPECT_EQ(text(chain, "topic"), "coop/ugv/wheel_cmd");
     EXPECT_GT(number(chain, "samples"), 0.0);
     EXPECT_LE(number(chain, "p50_us"), number(chain, "p99_us"));
+    // The same chain where it ends, measured by the simulator itself over the whole run: at
+    // least the steady window's frames, each a plausible latency.
+    EXPECT_GE(number(chain, "sim_samples"), number(chain, "tap_samples"));
+    EXPECT_GT(number(chain, "sim_p50_us"), 0.0);
+    EXPECT_LE(number(chain, "sim_p50_us"), number(chain, "sim_p99_us"));
+    EXPECT_LT(number(chain, "sim_p99_us"), 1e6);
   }
   EXPECT_EQ(*rc, any_lost ? 4 : 0) << "the exit code says whether a run lost samples";
   std::filesystem::remove_all(out);
