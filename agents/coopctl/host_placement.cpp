@@ -64,7 +64,7 @@ std::vector<std::string> local_ipv4_addresses() {
     char text[INET_ADDRSTRLEN] = "";
     const auto* in = reinterpret_cast<const sockaddr_in*>(a->ifa_addr);
     if (::inet_ntop(AF_INET, &in->sin_addr, text, sizeof(text)) != nullptr &&
-        std::string(text).rfind("127.", 0) != 0) {
+        !scenario::is_loopback_address(text)) {
       out.emplace_back(text);
     }
   }
@@ -136,7 +136,7 @@ TeamPlacement place_team(const scenario::Scenario& s, const std::vector<ProcessS
     std::vector<std::string> mine;
     for (const auto& h : p.hosts) {
       // A loopback host (the only one: the scenario check) is this machine.
-      if (h.address().rfind("127.", 0) == 0 ||
+      if (scenario::is_loopback_address(h.address()) ||
           std::find(local_addresses.begin(), local_addresses.end(), h.address()) !=
               local_addresses.end()) {
         mine.push_back(h.name());

@@ -113,7 +113,7 @@ void validate_hosts(const Scenario& s, const Check& check) {
     check(addresses.insert(h.address()).second, {{"hosts", i}, {"address", -1}},
           "two hosts have the address " + h.address());
     // A loopback host is this machine: a one-machine team with a discovery server.
-    check(!parsed || (a >> 24) != 127 || s.hosts_size() == 1, {{"hosts", i}, {"address", -1}},
+    check(!is_loopback_address(h.address()) || s.hosts_size() == 1, {{"hosts", i}, {"address", -1}},
           "a loopback address (127.x) is this machine: it must be the scenario's only host");
     check(h.discovery_server_port() <= 65535, {{"hosts", i}, {"discovery_server_port", -1}},
           "must be a UDP port (1..65535; 0 = no discovery server on this host)");
@@ -373,6 +373,11 @@ Scenario load_scenario_file(const std::string& path) {
   std::stringstream text;
   text << in.rdbuf();
   return parse_scenario(text.str(), path);
+}
+
+bool is_loopback_address(const std::string& ipv4) {
+  in_addr addr{};
+  return ::inet_pton(AF_INET, ipv4.c_str(), &addr) == 1 && (ntohl(addr.s_addr) >> 24) == 127;
 }
 
 }  // namespace coop::scenario

@@ -92,6 +92,16 @@ TEST(ScenarioHosts, PlacementNeedsHostsAndAProcess) {
   EXPECT_NE(e.find("placement[0].process: must be a process name or glob"), std::string::npos) << e;
 }
 
+TEST(ScenarioHosts, LoopbackIsTheWhole127Network) {
+  EXPECT_TRUE(is_loopback_address("127.0.0.1"));
+  EXPECT_TRUE(is_loopback_address("127.255.3.9"));
+  EXPECT_FALSE(is_loopback_address("10.213.1.1"));
+  EXPECT_FALSE(is_loopback_address("128.0.0.1"));
+  EXPECT_FALSE(is_loopback_address("127.x"));  // not an address
+  EXPECT_FALSE(is_loopback_address("1270.0.0.1"));
+  EXPECT_FALSE(is_loopback_address(""));
+}
+
 TEST(ScenarioScheduling, EntriesParseAndBadOnesAreRejectedWithLineAndField) {
   const Scenario s = parse_scenario(
       "name: \"t\"\nscheduling { process: \"ugv_*\" fifo_priority: 20 }\n"

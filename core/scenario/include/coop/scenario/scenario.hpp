@@ -31,6 +31,10 @@ runtime::QosSettings qos_settings(const Scenario& s);
 /// ("" = the default). Validation refuses a transport that contradicts qos_profile.
 std::string participant_profile(const Scenario& s);
 
+/// True for a dotted-quad IPv4 address in 127.0.0.0/8: a scenario host at such an address is
+/// this machine (a one-machine team with a discovery server).
+bool is_loopback_address(const std::string& ipv4);
+
 /// Largest team the DDS types carry (idl/common.idl kMaxUgvs).
 inline constexpr int kMaxUgvs = 64;
 /// Largest obstacle list the ground-truth type carries (idl/sim.idl).
