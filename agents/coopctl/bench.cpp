@@ -830,14 +830,8 @@ int bench_command(int argc, char** argv) {
              &far_end);
   parser.add("hop", "internal, with --far-end: 0 the pong, K = 1..3 the chain's relay K -> K+1",
              &hop);
-  try {
-    if (!parser.parse(argc, argv)) {
-      std::fputs(parser.usage().c_str(), stdout);
-      return 0;
-    }
-  } catch (const runtime::OptionError& e) {
-    std::fprintf(stderr, "coopctl bench: error: %s\n", e.what());
-    return 2;
+  if (const auto rc = parser.parse_or_exit(argc, argv, "coopctl bench")) {
+    return *rc;
   }
   if (!parser.positional().empty()) {
     std::fprintf(stderr, "coopctl bench: unexpected argument '%s'\n",

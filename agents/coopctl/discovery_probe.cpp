@@ -115,14 +115,8 @@ int discovery_probe_command(int argc, char** argv) {
   parser.add("expect", "internal: matches to wait for", &expect);
   parser.add("t0-ns", "internal: the parent's start, wall ns", &t0_ns);
   parser.add("index", "internal: the probe's number", &index);
-  try {
-    if (!parser.parse(argc, argv)) {
-      std::fputs(parser.usage().c_str(), stdout);
-      return 0;
-    }
-  } catch (const runtime::OptionError& e) {
-    std::fprintf(stderr, "coopctl discovery-probe: error: %s\n", e.what());
-    return 2;
+  if (const auto rc = parser.parse_or_exit(argc, argv, "coopctl discovery-probe")) {
+    return *rc;
   }
   if (!parser.positional().empty() || processes < 2 || processes > 119 || timeout_s <= 0.0) {
     std::fprintf(stderr,

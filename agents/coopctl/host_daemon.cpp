@@ -388,14 +388,8 @@ int host_command(int argc, char** argv) {
   parser.add("bin-dir", "build tree with the executables", &bin_dir);
   parser.add("out", "run folders go to OUT/<run>/ (logs in OUT/<run>/logs)", &out);
   parser.add("log-level", "trace, debug, info, warn, error", &log_level);
-  try {
-    if (!parser.parse(argc, argv)) {
-      std::fputs(parser.usage().c_str(), stdout);
-      return 0;
-    }
-  } catch (const runtime::OptionError& e) {
-    std::fprintf(stderr, "coopctl host: error: %s\n", e.what());
-    return 2;
+  if (const auto rc = parser.parse_or_exit(argc, argv, "coopctl host")) {
+    return *rc;
   }
   const auto from_env = [](std::string& value, const char* env) {
     if (value.empty()) {

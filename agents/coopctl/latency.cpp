@@ -388,14 +388,8 @@ int latency_command(int argc, char** argv) {
              &window.from_s);
   parser.add("to", "recording: ... and at most this long after it, s (inf: to the end)",
              &window.to_s);
-  try {
-    if (!parser.parse(argc, argv)) {
-      std::fputs(parser.usage().c_str(), stdout);
-      return 0;
-    }
-  } catch (const runtime::OptionError& e) {
-    std::fprintf(stderr, "coopctl latency: error: %s\n", e.what());
-    return 2;
+  if (const auto rc = parser.parse_or_exit(argc, argv, "coopctl latency")) {
+    return *rc;
   }
   try {
     runtime::parse_qos_settings(live.qos);

@@ -133,14 +133,8 @@ int topic_tool(const std::string& which, int argc, char** argv) {
   } else {
     parser.add("window", "report period, s", &o.window_s);
   }
-  try {
-    if (!parser.parse(argc, argv)) {
-      std::fputs(parser.usage().c_str(), stdout);
-      return 0;
-    }
-  } catch (const coop::runtime::OptionError& e) {
-    std::fprintf(stderr, "coopctl topic %s: %s\n", which.c_str(), e.what());
-    return 2;
+  if (const auto rc = parser.parse_or_exit(argc, argv, "coopctl topic " + which)) {
+    return *rc;
   }
   if (parser.positional().size() != 1) {
     std::fprintf(stderr, "coopctl topic %s: exactly one TOPIC expected\n", which.c_str());
@@ -159,14 +153,8 @@ int export_csv(int argc, char** argv) {
   coop::runtime::OptionParser parser("coopctl export RUN_DIR|FILE.mcap");
   parser.add("csv", "folder for the CSV files (required)", &dir);
   parser.add("topics", "comma-separated topics (default: all)", &topics_arg);
-  try {
-    if (!parser.parse(argc, argv)) {
-      std::fputs(parser.usage().c_str(), stdout);
-      return 0;
-    }
-  } catch (const coop::runtime::OptionError& e) {
-    std::fprintf(stderr, "coopctl export: %s\n", e.what());
-    return 2;
+  if (const auto rc = parser.parse_or_exit(argc, argv, "coopctl export")) {
+    return *rc;
   }
   if (parser.positional().size() != 1 || dir.empty()) {
     std::fprintf(stderr, "usage: coopctl export RUN_DIR|FILE.mcap --csv DIR [--topics a,b]\n");
@@ -217,14 +205,8 @@ int compare(int argc, char** argv) {
   parser.add("labels", "names of the two runs in the table (default: their scenarios)",
              &labels_arg);
   parser.add("out", "folder for compare.md and compare.png (default RUN_A/compare)", &out);
-  try {
-    if (!parser.parse(argc, argv)) {
-      std::fputs(parser.usage().c_str(), stdout);
-      return 0;
-    }
-  } catch (const coop::runtime::OptionError& e) {
-    std::fprintf(stderr, "coopctl compare: %s\n", e.what());
-    return 2;
+  if (const auto rc = parser.parse_or_exit(argc, argv, "coopctl compare")) {
+    return *rc;
   }
   if (parser.positional().size() != 2) {
     std::fprintf(stderr, "usage: coopctl compare RUN_A RUN_B [--labels A,B] [--out DIR]\n");
@@ -655,14 +637,8 @@ int faults_campaign(int argc, char** argv) {
   parser.add("time-mode", "realtime | lockstep (default: the scenario's)", &o.time_mode);
   parser.add("domain", "DDS domain", &o.domain);
   parser.add("bin-dir", "build tree with the executables", &o.bin_dir);
-  try {
-    if (!parser.parse(argc, argv)) {
-      std::fputs(parser.usage().c_str(), stdout);
-      return 0;
-    }
-  } catch (const coop::runtime::OptionError& e) {
-    std::fprintf(stderr, "coopctl faults: %s\n", e.what());
-    return 2;
+  if (const auto rc = parser.parse_or_exit(argc, argv, "coopctl faults")) {
+    return *rc;
   }
   if (parser.positional().size() != 1 || events == 0 || !(spacing > 0.0)) {
     std::fprintf(stderr, "usage: coopctl faults SCENARIO --events K (> 0) --seed S ...\n");
@@ -855,14 +831,8 @@ int main(int argc, char** argv) {
                &hosts.discovery_servers);
     parser.add("hosts-timeout", "several hosts: wait this long for the host daemons, s",
                &hosts.hosts_timeout_s);
-    try {
-      if (!parser.parse(argc - 1, argv + 1)) {
-        std::fputs(parser.usage().c_str(), stdout);
-        return 0;
-      }
-    } catch (const coop::runtime::OptionError& e) {
-      std::fprintf(stderr, "coopctl: error: %s\n", e.what());
-      return 2;
+    if (const auto rc = parser.parse_or_exit(argc - 1, argv + 1, "coopctl")) {
+      return *rc;
     }
     if (parser.positional().size() != 1) {
       std::fprintf(stderr, "coopctl %s: exactly one SCENARIO file expected\n", cmd.c_str());

@@ -63,14 +63,8 @@ int mission_command(int argc, char** argv) {
   parser.add("k-p", "primary-task gain (all three axes), 1/s", &k_p);
   parser.add("w-g", "fixed UGV weight of Scheme 2", &w_g);
   parser.add("wait", "how long to wait for the team, s", &wait_s);
-  try {
-    if (!parser.parse(argc, argv)) {
-      std::fputs(parser.usage().c_str(), stdout);
-      return 0;
-    }
-  } catch (const runtime::OptionError& e) {
-    std::fprintf(stderr, "coopctl mission: %s\n", e.what());
-    return 2;
+  if (const auto rc = parser.parse_or_exit(argc, argv, "coopctl mission")) {
+    return *rc;
   }
   const bool show = !parser.positional().empty() && parser.positional()[0] == "show";
   if (!parser.positional().empty() && !show) {

@@ -329,14 +329,8 @@ int sweep_command(int argc, char** argv) {
   parser.add("bin-dir", "build tree with the executables (default: coopctl's)", &o.bin_dir);
   parser.add("log-level", "agents' log level", &o.log_level);
   parser.add_flag("no-probe", "do not probe the QoS the team's writers announce", &no_probe);
-  try {
-    if (!parser.parse(argc, argv)) {
-      std::fputs(parser.usage().c_str(), stdout);
-      return 0;
-    }
-  } catch (const runtime::OptionError& e) {
-    std::fprintf(stderr, "coopctl sweep: error: %s\n", e.what());
-    return 2;
+  if (const auto rc = parser.parse_or_exit(argc, argv, "coopctl sweep")) {
+    return *rc;
   }
   o.probe = !no_probe;
   if (parser.positional().size() != 1 || o.grid.empty()) {

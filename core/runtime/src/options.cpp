@@ -1,5 +1,7 @@
 #include "coop/runtime/options.hpp"
 
+#include <cstdio>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -79,6 +81,20 @@ void OptionParser::add(const std::string& name, const std::string& help, double*
 
 void OptionParser::add_flag(const std::string& name, const std::string& help, bool* target) {
   add_option(name, {help, {}, true, [target](const std::string&) { *target = true; }});
+}
+
+std::optional<int> OptionParser::parse_or_exit(int argc, const char* const* argv,
+                                               const std::string& tool) {
+  try {
+    if (!parse(argc, argv)) {
+      std::fputs(usage().c_str(), stdout);
+      return 0;
+    }
+  } catch (const OptionError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", tool.c_str(), e.what());
+    return 2;
+  }
+  return std::nullopt;
 }
 
 bool OptionParser::parse(int argc, const char* const* argv) {

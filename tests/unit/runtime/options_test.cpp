@@ -121,5 +121,25 @@ TEST(ParseIdList, NamesTheOptionAndTheItemThatIsNotAnId) {
   }
 }
 
+TEST(OptionParser, ParseOrExitGivesTheCommandsExitCodeAndItsOneLine) {
+  int rate = 0;
+  OptionParser p("tool ARG");
+  p.add("rate", "a rate", &rate);
+  const char* good[] = {"tool", "--rate", "5", "x"};
+  EXPECT_EQ(p.parse_or_exit(4, good, "coopctl tool"), std::nullopt);
+  EXPECT_EQ(rate, 5);
+
+  const char* bad[] = {"tool", "--bogus"};
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(p.parse_or_exit(2, bad, "coopctl tool"), std::optional<int>(2));
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(),
+            "coopctl tool: error: unknown option --bogus (see --help)\n");
+
+  const char* help[] = {"tool", "--help"};
+  ::testing::internal::CaptureStdout();
+  EXPECT_EQ(p.parse_or_exit(2, help, "coopctl tool"), std::optional<int>(0));
+  EXPECT_NE(::testing::internal::GetCapturedStdout().find("usage: tool ARG"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace coop::runtime

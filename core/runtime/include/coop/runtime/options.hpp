@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -33,6 +34,10 @@ class OptionParser {
   /// Parses argv[1..argc). Throws OptionError naming the offending option. Returns false when
   /// --help was given (the usage text is then available from usage()).
   bool parse(int argc, const char* const* argv);
+
+  /// parse() with the outcome a command's main needs: std::nullopt to go on; 0 after printing
+  /// the usage for --help; 2 after printing "<tool>: error: <why>" on stderr for a bad option.
+  std::optional<int> parse_or_exit(int argc, const char* const* argv, const std::string& tool);
 
   /// Positional arguments left after the options.
   const std::vector<std::string>& positional() const { return positional_; }
