@@ -1,6 +1,7 @@
 if(TARGET coop_coopctl_core)
   coop_add_unit_test(coop_coopctl_test SOURCES team_plan_test.cpp supervisor_test.cpp faults_test.cpp
                      LIBS coop_coopctl_core)
+  target_compile_definitions(coop_coopctl_test PRIVATE COOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
 if(TARGET coop_coopctl_latency_stats)
   coop_add_unit_test(coop_coopctl_latency_stats_test SOURCES latency_stats_test.cpp

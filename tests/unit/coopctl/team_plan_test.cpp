@@ -1,6 +1,7 @@
 #include "team_plan.hpp"
 
 #include <algorithm>
+#include <filesystem>
 
 #include <gtest/gtest.h>
 
@@ -139,6 +140,30 @@ TEST(TeamPlan, SchedulingGivesTheFirstMatchingPriorityAndRefusesAnUnusedEntry) {
               std::string::npos)
         << e.what();
   }
+}
+
+// Every shipped scenario parses and plans (a scheduling or placement entry matching no process
+// would be refused here); low_latency puts exactly the chain under SCHED_FIFO.
+TEST(TeamPlan, EveryShippedScenarioPlansAndLowLatencySchedulesTheChain) {
+  int scenarios = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(COOP_SOURCE_DIR) +
+                                                               "/launch_scripts/scenarios")) {
+    if (entry.path().extension() != ".txtpb") continue;
+    SCOPED_TRACE(entry.path().string());
+    const scenario::Scenario s = scenario::load_scenario_file(entry.path().string());
+    LaunchOptions o = options();
+    o.recording_path = "/r.mcap";
+    const auto plan = plan_team(s, o);
+    EXPECT_FALSE(plan.empty());
+    ++scenarios;
+    if (entry.path().stem() != "low_latency") continue;
+    for (const auto& p : plan) {
+      const bool chain = p.role == "sim" || p.role == "localizer" || p.role == "controller" ||
+                         p.role == "ugv" || p.role == "uav";
+      EXPECT_EQ(has(p, "--rt-priority", "20"), chain) << p.name;
+    }
+  }
+  EXPECT_GE(scenarios, 8);
 }
 
 TEST(TeamPlan, NoUgvsIsRefused) {
