@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -33,6 +34,7 @@
 #include "coop/runtime/clock.hpp"
 #include "coop/runtime/logging.hpp"
 #include "coop/runtime/options.hpp"
+#include "coop/runtime/realtime.hpp"
 #include "coop/runtime/stop.hpp"
 #include "coop/scenario/scenario.hpp"
 #include "discovery_probe.hpp"
@@ -357,6 +359,21 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
       hosts->prepare((run_dir / "logs").string());
     } catch (const std::exception& e) {
       std::fprintf(stderr, "coopctl: %s\n", e.what());
+      return 1;
+    }
+  }
+  // scheduling { }: refuse before anything starts if this machine will not give the local
+  // processes their SCHED_FIFO priority (each would fail its start-up, and restart, alone).
+  for (const auto& p : plan) {
+    const auto it = std::find(p.argv.begin(), p.argv.end(), "--rt-priority");
+    if (it == p.argv.end() || it + 1 == p.argv.end()) continue;
+    if (placement.distributed() && !placement.is_local(p.name)) continue;
+    const std::string why = coop::runtime::can_set_fifo_priority(std::stoi(*(it + 1)));
+    if (!why.empty()) {
+      std::fprintf(stderr,
+                   "coopctl: start-up failed: the scenario's scheduling { } runs %s at "
+                   "--rt-priority %s, which this user may not set here: %s\n",
+                   p.name.c_str(), (it + 1)->c_str(), why.c_str());
       return 1;
     }
   }

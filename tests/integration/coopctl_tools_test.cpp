@@ -2,6 +2,7 @@
 // change that a restarted controller still gets from the team's mission store, bad missions
 // refused before anything is sent, and the CSV export of the recording.
 #include <signal.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
@@ -32,6 +33,32 @@ std::pair<int, std::string> run(std::vector<std::string> args, std::chrono::seco
   Process p(args);
   const auto rc = p.wait(timeout);
   return {rc.value_or(-1), p.stdout_text() + p.stderr_text()};
+}
+
+// scheduling { } that this user may not have: coopctl launch says so and starts nothing.
+TEST(CoopctlTools, ALaunchThatCannotHaveItsRealtimePriorityStartsNothing) {
+  if (geteuid() != 0 || !std::filesystem::exists("/usr/bin/setpriv")) {
+    GTEST_SKIP() << "needs root and setpriv to run coopctl as an unprivileged user";
+  }
+  const std::string out = "/tmp/coop-rt-" + std::to_string(getpid());
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out);
+  std::filesystem::permissions(out, std::filesystem::perms::all);
+  Process launch(
+      {"/usr/bin/setpriv", "--reuid", "65534", "--regid", "65534", "--clear-groups", coopctl(),
+       "launch", std::string(COOP_SOURCE_DIR) + "/launch_scripts/scenarios/low_latency.txtpb",
+       "--domain", std::to_string(unique_domain()), "--out", out + "/run", "--duration", "5"});
+  ASSERT_EQ(launch.wait(30s).value_or(-1), 1) << launch.stdout_text() << launch.stderr_text();
+  const std::string err = launch.stderr_text();
+  EXPECT_NE(err.find("--rt-priority 20, which this user may not set here"), std::string::npos)
+      << err;
+  EXPECT_NE(err.find("CAP_SYS_NICE"), std::string::npos) << err;
+  std::size_t logs = 0;
+  for (const auto& f : std::filesystem::directory_iterator(out + "/run/logs")) {
+    logs += f.path().extension() == ".log" ? 1 : 0;
+  }
+  EXPECT_EQ(logs, 0U) << "a process was started";
+  std::filesystem::remove_all(out);
 }
 
 TEST(CoopctlTools, EchoHzMissionAndExportAgainstALiveTeam) {

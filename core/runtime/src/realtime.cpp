@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <thread>
 
 namespace coop::runtime {
 
@@ -27,6 +28,13 @@ std::string set_fifo_priority(int priority) {
     why += " (needs root, CAP_SYS_NICE, or an rtprio limit of at least " +
            std::to_string(priority) + " in /etc/security/limits.conf)";
   }
+  return why;
+}
+
+std::string can_set_fifo_priority(int priority) {
+  std::string why;
+  std::thread probe([&] { why = set_fifo_priority(priority); });
+  probe.join();
   return why;
 }
 

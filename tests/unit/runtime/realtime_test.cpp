@@ -57,5 +57,15 @@ TEST(FifoPriority, ThreadsCreatedAfterwardsInheritIt) {
   EXPECT_EQ(describe_scheduling(), "SCHED_OTHER 0");  // the test's own thread is untouched
 }
 
+TEST(FifoPriority, CanSetTriesOnAThreadOfItsOwn) {
+  EXPECT_NE(can_set_fifo_priority(kMaxFifoPriority + 1).find("is not in 1..98"), std::string::npos);
+  const std::string error = can_set_fifo_priority(3);
+  if (error.find("Operation not permitted") != std::string::npos) {
+    GTEST_SKIP() << "no permission for SCHED_FIFO here (not root): " << error;
+  }
+  EXPECT_EQ(error, "");
+  EXPECT_EQ(describe_scheduling(), "SCHED_OTHER 0");  // the caller keeps its policy
+}
+
 }  // namespace
 }  // namespace coop::runtime

@@ -16,6 +16,10 @@ inline constexpr int kMaxFifoPriority = 98;
 /// refusal with what it needs: root, CAP_SYS_NICE or an rtprio limit).
 std::string set_fifo_priority(int priority);
 
+/// Whether this process may set SCHED_FIFO at `priority`: tried on a short-lived thread of its
+/// own, so the caller keeps its policy. Returns "" if so, else set_fifo_priority()'s reason.
+std::string can_set_fifo_priority(int priority);
+
 /// The calling thread's policy and priority, as text: "SCHED_FIFO 10", "SCHED_OTHER 0".
 std::string describe_scheduling();
 
