@@ -1,11 +1,9 @@
 #include "bench.hpp"
 
-#include <fcntl.h>
 #include <net/if.h>
 #include <sched.h>
 #include <signal.h>
 #include <sys/ioctl.h>
-#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/utsname.h>
 #include <sys/wait.h>
@@ -47,8 +45,6 @@
 #include "host_placement.hpp"
 #include "sensorsPubSubTypes.h"
 #include "supervisor.hpp"
-
-extern char** environ;
 
 namespace coop::coopctl {
 
@@ -526,33 +522,9 @@ class CoopRelay {
 /// child gets SIGTERM when this process dies.
 pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path,
             const std::vector<std::string>& env = {}) {
-  std::vector<std::string> env_storage;
-  for (char** e = environ; *e != nullptr; ++e) env_storage.emplace_back(*e);
-  for (const std::string& e : env) env_storage.push_back(e);
-  std::vector<char*> envp;
-  for (std::string& e : env_storage) envp.push_back(e.data());
-  envp.push_back(nullptr);
-  std::vector<std::string> args = argv;
-  std::vector<char*> argp;
-  for (std::string& a : args) argp.push_back(a.data());
-  argp.push_back(nullptr);
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  if (pid < 0) {
-    throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
-  }
-  if (pid == 0) {
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (getppid() != parent) _exit(127);
-    const int fd = open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd >= 0) {
-      dup2(fd, STDOUT_FILENO);
-      dup2(fd, STDERR_FILENO);
-    }
-    execve(argp[0], argp.data(), envp.data());
-    _exit(127);
-  }
-  return pid;
+  SpawnOptions o;
+  o.env = env;
+  return spawn_child(argv, out_path, o);
 }
 
 /// Waits for the child up to `timeout`; returns its exit status or -1 if still running.

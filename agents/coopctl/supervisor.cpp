@@ -6,6 +6,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <stdexcept>
 #include <thread>
@@ -32,43 +34,58 @@ std::string Supervisor::log_path(const std::string& name) const {
   return log_dir_ + "/" + name + ".log";
 }
 
+pid_t spawn_child(const std::vector<std::string>& argv, const std::string& log,
+                  const SpawnOptions& options) {
+  if (argv.empty()) {
+    throw std::invalid_argument("spawn_child: no program");
+  }
+  std::vector<std::string> args = argv;
+  std::vector<char*> argp;
+  for (std::string& a : args) argp.push_back(a.data());
+  argp.push_back(nullptr);
+  std::vector<std::string> env_storage;
+  for (char** e = environ; *e != nullptr; ++e) env_storage.emplace_back(*e);
+  env_storage.insert(env_storage.end(), options.env.begin(), options.env.end());
+  std::vector<char*> envp;
+  for (std::string& e : env_storage) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  const int flags = O_WRONLY | O_CREAT | O_CLOEXEC | (options.append_log ? O_APPEND : O_TRUNC);
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) {
+    throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+  }
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(127);
+    if (options.own_process_group) setpgid(0, 0);
+    const int fd = open(log.c_str(), flags, 0644);
+    if (fd >= 0) {
+      dup2(fd, STDOUT_FILENO);  // dup2 clears O_CLOEXEC on the copies
+      dup2(fd, STDERR_FILENO);
+    }
+    if (options.clear_signal_mask) {
+      sigset_t none;
+      sigemptyset(&none);
+      sigprocmask(SIG_SETMASK, &none, nullptr);
+    }
+    execve(argp[0], argp.data(), envp.data());
+    _exit(127);
+  }
+  return pid;
+}
+
 pid_t Supervisor::spawn(const ProcessSpec& spec) {
   if (spec.argv.empty() || access(spec.argv[0].c_str(), X_OK) != 0) {
     throw std::runtime_error("cannot start " + spec.name + ": '" +
                              (spec.argv.empty() ? std::string() : spec.argv[0]) +
                              "' is not an executable (was the build complete?)");
   }
-  const std::string log = log_path(spec.name);
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  if (pid < 0) {
-    throw std::runtime_error("fork failed for " + spec.name);
-  }
-  if (pid == 0) {
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (getppid() != parent) {
-      _exit(127);
-    }
-    setpgid(0, 0);  // Ctrl-C reaches coopctl only; it stops the team in order
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    if (fd >= 0) {
-      dup2(fd, STDOUT_FILENO);
-      dup2(fd, STDERR_FILENO);
-      close(fd);
-    }
-    sigset_t none;
-    sigemptyset(&none);
-    sigprocmask(SIG_SETMASK, &none, nullptr);
-    std::vector<char*> args;
-    std::vector<std::string> copy = spec.argv;
-    for (auto& a : copy) {
-      args.push_back(a.data());
-    }
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(127);
-  }
-  return pid;
+  SpawnOptions o;
+  o.own_process_group = true;  // Ctrl-C reaches coopctl only; it stops the team in order
+  o.clear_signal_mask = true;
+  o.append_log = true;  // a restart goes on in the same log
+  return spawn_child(spec.argv, log_path(spec.name), o);
 }
 
 void Supervisor::start(const ProcessSpec& spec) {

@@ -33,6 +33,24 @@ struct SupervisorNote {
 /// if it cannot be resolved.
 std::string self_executable();
 
+/// How spawn_child() starts a process.
+struct SpawnOptions {
+  std::vector<std::string> env;  ///< "NAME=value" entries added to this process's environment
+  /// In a process group of its own: a terminal's Ctrl-C reaches only coopctl, which then stops
+  /// its children in order.
+  bool own_process_group = false;
+  /// Starts with no signal blocked (coopctl's SignalStopper blocks them in its own threads, and
+  /// a child would inherit the mask).
+  bool clear_signal_mask = false;
+  bool append_log = false;  ///< append to `log` (a restarted process) instead of truncating it
+};
+
+/// Starts argv[0] (a path) with argv, stdout and stderr into `log`; the child gets SIGTERM when
+/// this process dies. Everything the child needs is built before fork(), so the child only
+/// makes async-signal-safe calls until exec. Throws std::runtime_error if fork() fails.
+pid_t spawn_child(const std::vector<std::string>& argv, const std::string& log,
+                  const SpawnOptions& options = {});
+
 class Supervisor {
  public:
   /// @param restart_delay how long after an unexpected exit a restart happens (a crash loop

@@ -1,8 +1,6 @@
 #include "sweep_cmd.hpp"
 
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -57,31 +55,10 @@ std::string timestamp() {
 /// Starts argv with stdout and stderr into `log`, in its own process group (Ctrl-C reaches the
 /// sweep, which stops the child in order), SIGTERM when the sweep dies.
 pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  if (pid < 0) {
-    throw std::runtime_error("fork failed");
-  }
-  if (pid == 0) {
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (getppid() != parent) _exit(127);
-    setpgid(0, 0);
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd >= 0) {
-      dup2(fd, STDOUT_FILENO);
-      dup2(fd, STDERR_FILENO);
-    }
-    sigset_t none;
-    sigemptyset(&none);
-    sigprocmask(SIG_SETMASK, &none, nullptr);
-    std::vector<std::string> copy = argv;
-    std::vector<char*> args;
-    for (auto& a : copy) args.push_back(a.data());
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(127);
-  }
-  return pid;
+  SpawnOptions o;
+  o.own_process_group = true;
+  o.clear_signal_mask = true;
+  return spawn_child(argv, log, o);
 }
 
 /// The exit code of a finished child (128 + signal if killed), nullopt while it runs.

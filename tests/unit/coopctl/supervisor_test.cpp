@@ -1,10 +1,12 @@
 #include "supervisor.hpp"
 
 #include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -27,6 +29,50 @@ std::vector<ExitEvent> wait_events(Supervisor& s, std::chrono::milliseconds time
     std::this_thread::sleep_for(5ms);
   }
   return {};
+}
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+int exit_code(pid_t pid) {
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid || !WIFEXITED(status)) return -1;
+  return WEXITSTATUS(status);
+}
+
+TEST(SpawnChild, EnvironmentLogAndProcessGroupAsAsked) {
+  const std::string dir = temp_dir();
+  const std::string log = dir + "/child.log";
+  std::ofstream(log) << "old line\n";
+  SpawnOptions o;
+  o.env = {"COOP_SPAWN_TEST=42"};
+  o.own_process_group = true;
+  const pid_t pid = spawn_child(
+      {"/bin/sh", "-c", "echo env=$COOP_SPAWN_TEST; cut -d' ' -f5 /proc/$$/stat; exit 3"}, log, o);
+  EXPECT_EQ(exit_code(pid), 3);
+  const std::string text = read_all(log);
+  EXPECT_EQ(text.find("old line"), std::string::npos) << "truncated by default: " << text;
+  EXPECT_NE(text.find("env=42"), std::string::npos) << text;
+  EXPECT_NE(text.find(std::to_string(pid)), std::string::npos) << "its own group: " << text;
+
+  SpawnOptions append;
+  append.append_log = true;
+  const pid_t again =
+      spawn_child({"/bin/sh", "-c", "echo second; echo env=$COOP_SPAWN_TEST"}, log, append);
+  EXPECT_EQ(exit_code(again), 0);
+  const std::string both = read_all(log);
+  EXPECT_NE(both.find("env=42"), std::string::npos) << both;
+  EXPECT_NE(both.find("second\nenv=\n"), std::string::npos) << "no extra environment: " << both;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SpawnChild, AMissingProgramExits127) {
+  const std::string dir = temp_dir();
+  EXPECT_EQ(exit_code(spawn_child({"/nonexistent/program"}, dir + "/x.log")), 127);
+  EXPECT_THROW(spawn_child({}, dir + "/x.log"), std::invalid_argument);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Supervisor, LogsOutputPerProcess) {
