@@ -28,6 +28,7 @@
 #include "coop/runtime/logging.hpp"
 #include "coop/runtime/options.hpp"
 #include "coop/runtime/stop.hpp"
+#include "latency_stats.hpp"
 #include "local_discovery_server.hpp"
 #include "scale_stats.hpp"
 #include "supervisor.hpp"
@@ -201,24 +202,22 @@ int discovery_probe_command(int argc, char** argv) {
     for (const double t : times) {
       if (t >= 0.0) matched.push_back(t);
     }
-    std::sort(matched.begin(), matched.end());
-    const auto at = [&](double q) {
-      return matched.empty() ? -1.0
-                             : matched[static_cast<std::size_t>(
-                                   q * static_cast<double>(matched.size() - 1) + 0.5)];
-    };
+    const latency::Distribution d = latency::summarize(matched);  // -1 when none matched
+    const double min_s = d.count > 0 ? d.min : -1.0;
+    const double median_s = d.count > 0 ? d.p50 : -1.0;
+    const double max_s = d.count > 0 ? d.max : -1.0;
     std::printf(
         "discovery probe: %d processes, profile %s, %s discovery, %s\n"
         "  matched every peer: %zu / %d; after the start min %.3f s, median %.3f s, max %.3f s\n"
         "  CPU of the probes until then: %.2f s (of %ld cores)\n",
         processes, profile.c_str(), server ? "server" : "simple", network.c_str(), matched.size(),
-        processes, at(0.0), at(0.5), at(1.0), cpu_s, sysconf(_SC_NPROCESSORS_ONLN));
+        processes, min_s, median_s, max_s, cpu_s, sysconf(_SC_NPROCESSORS_ONLN));
     if (!json_path.empty()) {
       std::ofstream f(json_path);
       f << "{\"processes\": " << processes << ", \"profile\": \"" << profile
         << "\", \"discovery\": \"" << (server ? "server" : "simple")
-        << "\", \"matched\": " << matched.size() << ", \"min_s\": " << at(0.0)
-        << ", \"median_s\": " << at(0.5) << ", \"max_s\": " << at(1.0) << ", \"cpu_s\": " << cpu_s
+        << "\", \"matched\": " << matched.size() << ", \"min_s\": " << min_s
+        << ", \"median_s\": " << median_s << ", \"max_s\": " << max_s << ", \"cpu_s\": " << cpu_s
         << "}\n";
       if (!f) {
         spdlog::error("coopctl discovery-probe: cannot write {}", json_path);

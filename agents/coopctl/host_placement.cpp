@@ -1,7 +1,6 @@
 #include "host_placement.hpp"
 
 #include <arpa/inet.h>
-#include <fnmatch.h>
 #include <ifaddrs.h>
 #include <netinet/in.h>
 #include <unistd.h>
@@ -153,27 +152,13 @@ TeamPlacement place_team(const scenario::Scenario& s, const std::vector<ProcessS
   }
   p.local_address = p.host(p.local_host)->address();
 
-  std::vector<std::string> processes;
-  for (const auto& proc : plan) processes.push_back(proc.name);
-  std::vector<bool> used(static_cast<std::size_t>(s.placement_size()), false);
-  for (const auto& proc : plan) {
-    std::string where = p.local_host;
-    for (int i = 0; i < s.placement_size(); ++i) {
-      if (::fnmatch(s.placement(i).process().c_str(), proc.name.c_str(), 0) == 0) {
-        used[static_cast<std::size_t>(i)] = true;
-        // The recorder stays with the launch: the report is made from its recording.
-        if (proc.role != "recorder") where = s.placement(i).host();
-        break;
-      }
-    }
-    p.host_of[proc.name] = where;
-  }
-  for (int i = 0; i < s.placement_size(); ++i) {
-    if (!used[static_cast<std::size_t>(i)]) {
-      throw std::invalid_argument(
-          "placement[" + std::to_string(i) + "]: '" + s.placement(i).process() +
-          "' matches no process of the team (processes: " + join(processes) + ")");
-    }
+  std::vector<std::string> globs;
+  for (const auto& e : s.placement()) globs.push_back(e.process());
+  const std::vector<int> match = first_matches(plan, globs, "placement");
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    // The recorder stays with the launch: the report is made from its recording.
+    const bool placed = match[i] >= 0 && plan[i].role != "recorder";
+    p.host_of[plan[i].name] = placed ? s.placement(match[i]).host() : p.local_host;
   }
 
   if (!discovery_servers.empty()) {

@@ -44,30 +44,41 @@ std::string team_qos(const scenario::Scenario& s) {
   return runtime::format_qos_settings(scenario::qos_settings(s));
 }
 
-namespace {
-/// scheduling { }: --rt-priority for the first entry matching each process; an entry matching
-/// none is refused (a typo would otherwise leave the chain at the normal policy unnoticed).
-void apply_scheduling(const scenario::Scenario& s, std::vector<ProcessSpec>& plan) {
-  std::vector<bool> used(static_cast<std::size_t>(s.scheduling_size()), false);
-  for (auto& proc : plan) {
-    for (int i = 0; i < s.scheduling_size(); ++i) {
-      if (::fnmatch(s.scheduling(i).process().c_str(), proc.name.c_str(), 0) == 0) {
-        used[static_cast<std::size_t>(i)] = true;
-        if (s.scheduling(i).fifo_priority() > 0) {
-          proc.argv.insert(proc.argv.end(),
-                           {"--rt-priority", std::to_string(s.scheduling(i).fifo_priority())});
-        }
+std::vector<int> first_matches(const std::vector<ProcessSpec>& plan,
+                               const std::vector<std::string>& globs, const std::string& field) {
+  std::vector<int> match(plan.size(), -1);
+  std::vector<bool> used(globs.size(), false);
+  for (std::size_t p = 0; p < plan.size(); ++p) {
+    for (std::size_t g = 0; g < globs.size(); ++g) {
+      if (::fnmatch(globs[g].c_str(), plan[p].name.c_str(), 0) == 0) {
+        match[p] = static_cast<int>(g);
+        used[g] = true;
         break;
       }
     }
   }
-  for (int i = 0; i < s.scheduling_size(); ++i) {
-    if (!used[static_cast<std::size_t>(i)]) {
+  for (std::size_t g = 0; g < globs.size(); ++g) {
+    if (!used[g]) {
       std::string names;
       for (const auto& proc : plan) names += (names.empty() ? "" : ", ") + proc.name;
-      throw std::invalid_argument("scheduling[" + std::to_string(i) + "]: '" +
-                                  s.scheduling(i).process() +
+      throw std::invalid_argument(field + "[" + std::to_string(g) + "]: '" + globs[g] +
                                   "' matches no process of the team (processes: " + names + ")");
+    }
+  }
+  return match;
+}
+
+namespace {
+/// scheduling { }: --rt-priority for the first entry matching each process.
+void apply_scheduling(const scenario::Scenario& s, std::vector<ProcessSpec>& plan) {
+  std::vector<std::string> globs;
+  for (const auto& e : s.scheduling()) globs.push_back(e.process());
+  const std::vector<int> match = first_matches(plan, globs, "scheduling");
+  for (std::size_t p = 0; p < plan.size(); ++p) {
+    if (match[p] >= 0 && s.scheduling(match[p]).fifo_priority() > 0) {
+      plan[p].argv.insert(
+          plan[p].argv.end(),
+          {"--rt-priority", std::to_string(s.scheduling(match[p]).fifo_priority())});
     }
   }
 }

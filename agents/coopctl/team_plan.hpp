@@ -39,6 +39,13 @@ std::string team_profile(const scenario::Scenario& s, const LaunchOptions& o);
 /// The scenario's qos { } as the agents' --qos text ("" = the XML profiles unchanged).
 std::string team_qos(const scenario::Scenario& s);
 
+/// For each process of `plan`, in order, the index of the first of `globs` (fnmatch patterns)
+/// that matches its name, or -1. Throws std::invalid_argument, "FIELD[i]: 'GLOB' matches no
+/// process of the team (processes: ...)", for a glob that matches no process: a typo would
+/// otherwise go unnoticed. The scenario's placement { } and scheduling { } entries use it.
+std::vector<int> first_matches(const std::vector<ProcessSpec>& plan,
+                               const std::vector<std::string>& globs, const std::string& field);
+
 /// Builds the process list (every process gets --qos team_qos(s) when it is not empty). Throws
 /// std::invalid_argument for an unusable scenario (no UGVs, unknown controller kind, duplicate
 /// controller names, best-effort streams in lockstep).

@@ -259,7 +259,7 @@ void SimNode::reject(const std::string& what) {
 
 void SimNode::note_chain(std::uint32_t robot_id, const coop::Origin& origin,
                          std::int64_t received_ns) {
-  if (origin.sender().to_string() != ctx_.participant().name()) {
+  if (origin.sender() != ctx_.participant().name()) {  // fixed_string: no copy per command
     return;  // not derived from our camera (a UGV's own re-send, or another origin)
   }
   std::lock_guard<std::mutex> lock(chain_mutex_);
