@@ -15,21 +15,55 @@ JOBS=${COOP_JOBS:-$(nproc)}
 
 "$ROOT/launch_scripts/setup.sh"
 
+# The sanitizer build compiles while the Release tests run, at SCHED_IDLE: it takes only the CPU
+# time they leave idle (the timing-sensitive tests run one at a time, so one core mostly is), and
+# a waking test preempts it at once. On this 2-core machine that hides about 4 of its 5.5 min.
+asan_pid=""
+asan_log=""
+stop_asan_build() {
+  if [ -n "$asan_pid" ] && kill -0 "$asan_pid" 2>/dev/null; then
+    kill -- -"$asan_pid" 2>/dev/null || kill "$asan_pid" 2>/dev/null || true
+  fi
+}
+trap stop_asan_build EXIT
+if [ -z "${COOP_SKIP_SANITIZERS:-}" ]; then
+  if [ ! -f "$ASAN_BUILD/CMakeCache.txt" ]; then
+    # -O1 and line tables only (-g1): what ASan recommends, and much quicker to build than -O2 -g.
+    cmake -S "$ROOT" -B "$ASAN_BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCOOP_SANITIZE=ON \
+      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+      -DCOOP_BUILD_BENCHMARKS=OFF >/dev/null
+  fi
+  asan_log="$ASAN_BUILD/coop_unit_tests_build.log"
+  idle=()
+  if command -v chrt >/dev/null 2>&1 && chrt --idle 0 true 2>/dev/null; then
+    idle=(chrt --idle 0)
+  else
+    idle=(nice -n 19)
+  fi
+  echo "== coop unit tests under ASan + UBSan: building in the background (${idle[*]}; log $asan_log)"
+  # setsid: its own process group, so that an early exit stops the whole build.
+  setsid "${idle[@]}" cmake --build "$ASAN_BUILD" -j "$JOBS" --target coop_unit_tests \
+    >"$asan_log" 2>&1 &
+  asan_pid=$!
+fi
+
 # Fast DDS segments left by earlier killed runs must not disturb the process tests.
 fastdds shm clean >/dev/null 2>&1 || true
 
 echo "== coop tests (Release)"
 ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" --timeout 300
 
-if [ -z "${COOP_SKIP_SANITIZERS:-}" ]; then
+if [ -n "$asan_pid" ]; then
   echo "== coop unit tests under ASan + UBSan"
-  if [ ! -f "$ASAN_BUILD/CMakeCache.txt" ]; then
-    # -O1 and line tables only (-g1): what ASan recommends, and much quicker to build than -O2 -g.
-    cmake -S "$ROOT" -B "$ASAN_BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCOOP_SANITIZE=ON \
-      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
-      -DCOOP_BUILD_BENCHMARKS=OFF
+  waited=$SECONDS
+  if ! wait "$asan_pid"; then
+    asan_pid=""
+    tail -n 60 "$asan_log" >&2
+    echo "coop tests: the ASan + UBSan build failed (whole log: $asan_log)" >&2
+    exit 1
   fi
-  cmake --build "$ASAN_BUILD" -j "$JOBS" --target coop_unit_tests
+  asan_pid=""
+  echo "ASan + UBSan build ready ($((SECONDS - waited)) s waited for it after the Release tests)"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir "$ASAN_BUILD" -L unit --output-on-failure -j "$JOBS"
 fi
