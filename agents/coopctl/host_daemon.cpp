@@ -26,9 +26,11 @@
 #include "coop/dds/writer.hpp"
 #include "coop/runtime/logging.hpp"
 #include "coop/runtime/options.hpp"
+#include "coop/runtime/realtime.hpp"
 #include "coop/runtime/stop.hpp"
 #include "host_placement.hpp"
 #include "supervisor.hpp"
+#include "team_plan.hpp"
 
 namespace coop::coopctl {
 namespace {
@@ -250,6 +252,18 @@ class HostDaemon {
       ProcessState& p = launch_->procs[name];
       launch_->order.push_back(name);
       if (spec.role == "discovery") launch_->server_names.insert(name);
+      // scheduling { }: a priority this host will not give fails the process here, once,
+      // instead of its start-up failing (and, for a restartable role, restarting) on its own.
+      const std::string refusal = rt_priority_refusal(spec.argv, runtime::can_set_fifo_priority);
+      if (!refusal.empty()) {
+        p.state = PROCESS_FAILED;
+        p.exit_code = 1;
+        p.exits = 1;
+        p.detail = ("not started: " + refusal).substr(0, 160);
+        spdlog::error("launch {}: {} not started: {}", launch_->command.launch_id(), name, refusal);
+        changed_ = true;
+        continue;
+      }
       try {
         launch_->of(name).start(spec);
         p.state = PROCESS_RUNNING;

@@ -365,15 +365,13 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
   // scheduling { }: refuse before anything starts if this machine will not give the local
   // processes their SCHED_FIFO priority (each would fail its start-up, and restart, alone).
   for (const auto& p : plan) {
-    const auto it = std::find(p.argv.begin(), p.argv.end(), "--rt-priority");
-    if (it == p.argv.end() || it + 1 == p.argv.end()) continue;
-    if (placement.distributed() && !placement.is_local(p.name)) continue;
-    const std::string why = coop::runtime::can_set_fifo_priority(std::stoi(*(it + 1)));
+    if (placement.distributed() && !placement.is_local(p.name)) continue;  // its host checks
+    const std::string why =
+        coop::coopctl::rt_priority_refusal(p.argv, coop::runtime::can_set_fifo_priority);
     if (!why.empty()) {
       std::fprintf(stderr,
-                   "coopctl: start-up failed: the scenario's scheduling { } runs %s at "
-                   "--rt-priority %s, which this user may not set here: %s\n",
-                   p.name.c_str(), (it + 1)->c_str(), why.c_str());
+                   "coopctl: start-up failed: the scenario's scheduling { } runs %s at %s\n",
+                   p.name.c_str(), why.c_str());
       return 1;
     }
   }

@@ -2,6 +2,7 @@
 
 #include <fnmatch.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <optional>
@@ -66,6 +67,22 @@ std::vector<int> first_matches(const std::vector<ProcessSpec>& plan,
     }
   }
   return match;
+}
+
+std::string rt_priority_refusal(const std::vector<std::string>& argv,
+                                const std::function<std::string(int)>& can_set) {
+  const auto flag = std::find(argv.rbegin(), argv.rend(), std::string("--rt-priority"));
+  if (flag == argv.rend()) return "";
+  if (flag == argv.rbegin()) return "--rt-priority without a value";
+  const std::string& text = *(flag - 1);
+  int priority = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), priority);
+  if (ec != std::errc() || end != text.data() + text.size()) {
+    return "--rt-priority '" + text + "' is not an integer";
+  }
+  const std::string why = can_set(priority);
+  if (why.empty()) return "";
+  return "--rt-priority " + text + ", which this user may not set here: " + why;
 }
 
 namespace {

@@ -3,6 +3,7 @@
 /// which time mode, and with which restart policy. Pure: tests check plans without spawning.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,16 @@ std::string team_qos(const scenario::Scenario& s);
 /// otherwise go unnoticed. The scenario's placement { } and scheduling { } entries use it.
 std::vector<int> first_matches(const std::vector<ProcessSpec>& plan,
                                const std::vector<std::string>& globs, const std::string& field);
+
+/// Why this machine would refuse the SCHED_FIFO priority that `argv` asks with --rt-priority
+/// (the planned command line of a process): "" when it asks none or `can_set` allows it, else
+/// "--rt-priority N, which this user may not set here: <can_set's reason>". `can_set` is
+/// runtime::can_set_fifo_priority where the process will run (a parameter, so that the plan
+/// stays free of the runtime library and tests can stand in for the kernel). coopctl launch
+/// checks its local processes with it before starting anything; coopctl host checks each
+/// process it is told to start, and reports a refused one as failed instead of starting it.
+std::string rt_priority_refusal(const std::vector<std::string>& argv,
+                                const std::function<std::string(int)>& can_set);
 
 /// Builds the process list (every process gets --qos team_qos(s) when it is not empty). Throws
 /// std::invalid_argument for an unusable scenario (no UGVs, unknown controller kind, duplicate

@@ -142,6 +142,40 @@ TEST(TeamPlan, SchedulingGivesTheFirstMatchingPriorityAndRefusesAnUnusedEntry) {
   }
 }
 
+// The check coopctl launch (local processes) and coopctl host (its own) make before starting a
+// process whose scheduling { } asks for SCHED_FIFO: the planned priority reaches the probe, and a
+// refusal names the priority and the probe's reason.
+TEST(TeamPlan, RtPriorityRefusalAsksTheProbeForThePlannedPriority) {
+  scenario::Scenario s = team(1, false);
+  auto* e = s.add_scheduling();
+  e->set_process("ugv_1");
+  e->set_fifo_priority(20);
+  std::vector<int> asked;
+  const auto refuse = [&](int priority) {
+    asked.push_back(priority);
+    return std::string("needs CAP_SYS_NICE");
+  };
+  const auto allow = [&](int priority) {
+    asked.push_back(priority);
+    return std::string();
+  };
+  for (const auto& p : plan_team(s, options())) {
+    if (p.name == "ugv_1") {
+      EXPECT_EQ(rt_priority_refusal(p.argv, refuse),
+                "--rt-priority 20, which this user may not set here: needs CAP_SYS_NICE");
+      EXPECT_EQ(rt_priority_refusal(p.argv, allow), "");
+    } else {
+      EXPECT_EQ(rt_priority_refusal(p.argv, refuse), "") << p.name << " asks for no priority";
+    }
+  }
+  EXPECT_EQ(asked, (std::vector<int>{20, 20})) << "only ugv_1 was probed, at its priority";
+  EXPECT_EQ(rt_priority_refusal({"coop_ugv", "--rt-priority"}, allow),
+            "--rt-priority without a value");
+  EXPECT_EQ(rt_priority_refusal({"coop_ugv", "--rt-priority", "2x"}, allow),
+            "--rt-priority '2x' is not an integer");
+  EXPECT_EQ(asked.size(), 2U) << "a malformed value never reaches the probe";
+}
+
 // Every shipped scenario parses and plans (a scheduling or placement entry matching no process
 // would be refused here); low_latency puts exactly the chain under SCHED_FIFO.
 TEST(TeamPlan, EveryShippedScenarioPlansAndLowLatencySchedulesTheChain) {
