@@ -3,13 +3,16 @@
 // the loopback-only one, and QoS mismatches are detected rather than silent.
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/mman.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <thread>
 #include <vector>
 
@@ -19,6 +22,7 @@
 
 #include "coop/dds/participant.hpp"
 #include "coop/dds/reader.hpp"
+#include "coop/dds/shm_reclaim.hpp"
 #include "coop/dds/topics.hpp"
 #include "coop/dds/writer.hpp"
 #include "support/eventually.hpp"
@@ -243,13 +247,48 @@ TEST_F(ParticipantId, SkipsIdsWhosePortsALiveProcessHoldsAndReusesThoseOfDeadOne
   std::ofstream(dir_ + "/fastrtps_port8164");
   std::vector<int> fds = claim_all(3, dir_);
   EXPECT_EQ(fds.size(), 119u) << "every id but 0";
+  EXPECT_TRUE(std::filesystem::exists(dir_ + "/fastrtps_port8160")) << "a live owner's is kept";
   for (int fd : fds) release_participant_id(fd);
   ::close(held);
   fds = claim_all(3, dir_);
   EXPECT_EQ(fds.size(), 120u) << "id 0 is free once its holder is gone";
   for (int fd : fds) release_participant_id(fd);
-  EXPECT_TRUE(std::filesystem::exists(dir_ + "/fastrtps_port8163"))
-      << "ports are kept: the next owner of the id reuses them";
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/fastrtps_port8163"))
+      << "a dead owner's port that no live process maps is removed: the next owner gets a fresh "
+         "one, not a queue that may hold descriptors of buffers gone with their writers";
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/fastrtps_port8163_el"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/fastrtps_port8164"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/fastrtps_port8160")) << "its owner gone too";
+}
+
+// A dead owner's port that a live peer still maps (it keeps it open for its whole life) is kept
+// for the next owner, whom that peer then reaches, and its id is handed out after every other.
+TEST_F(ParticipantId, ADeadPortThatALivePeerMapsIsKeptAndItsIdHandedOutLast) {
+  // Domain 4: ports 7400 + 1000 + 10 + 2 id; id 0's discovery port 8410, id 1's user data 8413.
+  const std::string peer_held = dir_ + "/fastrtps_port8410";
+  std::ofstream(peer_held) << std::string(4096, '\0');
+  std::ofstream(dir_ + "/fastrtps_port8410_el");
+  std::ofstream(dir_ + "/fastrtps_port8413") << std::string(4096, '\0');
+  const int fd = ::open(peer_held.c_str(), O_RDWR);
+  ASSERT_GE(fd, 0);
+  void* map = ::mmap(nullptr, 4096, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+  ASSERT_NE(map, MAP_FAILED);
+  const std::set<int> mapped = mapped_shm_ports(dir_);
+  EXPECT_EQ(mapped, (std::set<int>{8410})) << "this process maps port 8410 only";
+  std::vector<int> ids;
+  std::vector<int> fds;
+  for (int k = 0; k < 120; ++k) {
+    int lock = -1;
+    ids.push_back(claim_participant_id(4, dir_, &lock));
+    fds.push_back(lock);
+  }
+  EXPECT_EQ(ids.back(), 0) << "the id whose dead port a live peer maps comes last";
+  EXPECT_EQ(std::count(ids.begin(), ids.end(), -1), 0);
+  EXPECT_TRUE(std::filesystem::exists(peer_held)) << "kept for the peer that maps it";
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/fastrtps_port8413")) << "unmapped: removed";
+  for (int l : fds) release_participant_id(l);
+  ::munmap(map, 4096);
+  ::close(fd);
 }
 
 TEST_F(ParticipantId, AKilledHolderReleasesItsId) {

@@ -7,9 +7,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <cstdlib>
+#include <set>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -22,6 +25,7 @@
 
 #include "coop/dds/shm_reclaim.hpp"
 #include "coop/dds/shm_unicast.hpp"
+#include "coop/runtime/logging.hpp"
 
 #ifndef COOP_SOURCE_PROFILES_FILE
 #error "COOP_SOURCE_PROFILES_FILE must be defined by the build"
@@ -208,18 +212,25 @@ int claim_participant_id(int domain, const std::string& shm_dir, int* lock_fd) {
   };
   // Least recently used first: a lock file is touched when claimed and when released, so an id
   // that a process gave up a moment ago (whose ports a peer may still hold) comes last.
-  std::vector<std::pair<std::int64_t, int>> order;
+  // Ids whose ports a live process maps come after all others (shm_reclaim.hpp): their dead
+  // owner's port must be reused as it is, stale descriptors and all.
+  const int base = 7400 + 250 * domain;
+  const std::set<int> mapped = reuse_dead_ports ? mapped_shm_ports(shm_dir) : std::set<int>{};
+  const auto ports_of = [&](int id) {
+    return std::array<int, 2>{base + 10 + 2 * id, base + 11 + 2 * id};
+  };
+  std::vector<std::tuple<bool, std::int64_t, int>> order;
   for (int id = 0; id <= kMaxId; ++id) {
     struct stat st {};
     const std::int64_t used =
         ::stat(lock_path(id).c_str(), &st) == 0
             ? static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec
             : -1;
-    order.emplace_back(used, id);
+    const auto ports = ports_of(id);
+    order.emplace_back(mapped.count(ports[0]) + mapped.count(ports[1]) > 0, used, id);
   }
   std::sort(order.begin(), order.end());
-  const int base = 7400 + 250 * domain;
-  for (const auto& [used, id] : order) {
+  for (const auto& [peer_mapped, used, id] : order) {
     const auto taken = [&](int port) {
       return reuse_dead_ports ? !shm_port_free(shm_dir, port)
                               : exists(shm_dir + "/fastrtps_port" + std::to_string(port));
@@ -239,6 +250,15 @@ int claim_participant_id(int domain, const std::string& shm_dir, int* lock_fd) {
     }
     ::futimens(fd, nullptr);
     *lock_fd = fd;
+    if (reuse_dead_ports && !peer_mapped) {
+      // Ours now, its owner dead, nobody maps its ports: a fresh port instead of a queue that may
+      // hold descriptors of buffers gone with their writers.
+      for (const int port : ports_of(id)) {
+        if (remove_shm_port(shm_dir, port) > 0) {
+          spdlog::debug("participant id {}: removed the dead owner's port {} (unmapped)", id, port);
+        }
+      }
+    }
     return id;
   }
   spdlog::warn("no free participant id on domain {} ({}): leaving the choice to Fast DDS", domain,
@@ -385,9 +405,34 @@ class SpdlogConsumer : public eprosima::fastdds::dds::LogConsumer {
          entry.message.find("Attempting to add existing") != std::string::npos)) {
       level = spdlog::level::trace;
     }
-    spdlog::log(level, "[fastdds {}] {}", entry.context.category ? entry.context.category : "",
-                entry.message);
+    const char* category = entry.context.category ? entry.context.category : "";
+    if (!spdlog::default_logger_raw()->should_log(level)) {
+      return;  // not logged anyway: neither counted nor remembered
+    }
+    std::uint64_t left_out = 0;
+    if (!repeats_.admit(std::string(category) + ' ' + entry.message,
+                        runtime::RepeatLimiter::Clock::now(), &left_out)) {
+      return;
+    }
+    if (left_out > 0) {
+      spdlog::log(level,
+                  "[fastdds {}] {} (and {} more like it in the last 10 s or more, not logged)",
+                  category, entry.message, left_out);
+    } else {
+      spdlog::log(level, "[fastdds {}] {}", category, entry.message);
+    }
+    if (left_out == 0 && std::string(category) == "RTPS_MSG_OUT" &&
+        entry.message.find("Error receiving data: No such file or directory") !=
+            std::string::npos) {
+      spdlog::error(
+          "a shared-memory port of this process is stuck on a buffer whose segment is gone (Fast "
+          "DDS 2.9 does not skip it): nothing more reaches it over shared memory. Restart the "
+          "process; 'fastdds shm clean' while no team runs removes such ports");
+    }
   }
+
+ private:
+  runtime::RepeatLimiter repeats_;
 };
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <vector>
 
 namespace coop::dds {
@@ -61,6 +62,46 @@ ShmUsage shm_usage(const std::string& dir) {
 bool shm_reclaim_enabled() {
   const char* env = std::getenv("COOP_SHM_RECLAIM");
   return env == nullptr || std::strcmp(env, "0") != 0;
+}
+
+std::set<int> mapped_shm_ports(const std::string& shm_dir) {
+  std::set<int> ports;
+  const std::string prefix = shm_dir + "/fastrtps_port";
+  const uid_t me = ::geteuid();
+  for (const std::string& pid : list_dir("/proc")) {
+    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) {
+      continue;
+    }
+    struct stat st {};
+    // Port files are the creator's, mode 0644: only that user (or root) can push to them.
+    if (::stat(("/proc/" + pid).c_str(), &st) != 0 || (me != 0 && st.st_uid != me)) {
+      continue;
+    }
+    std::ifstream maps("/proc/" + pid + "/maps");  // a process that just exited has none
+    for (std::string line; std::getline(maps, line);) {
+      const auto at = line.find(prefix);
+      if (at == std::string::npos) {
+        continue;
+      }
+      const auto digits = at + prefix.size();
+      const auto end = line.find_first_not_of("0123456789", digits);
+      if (end == digits || (end != std::string::npos && line[end] != ' ')) {
+        continue;  // another file (a longer name), not a port
+      }
+      ports.insert(std::stoi(line.substr(digits, end - digits)));
+    }
+  }
+  return ports;
+}
+
+int remove_shm_port(const std::string& shm_dir, int port) {
+  const std::string p = std::to_string(port);
+  int removed = 0;
+  for (const std::string& name :
+       {"fastrtps_port" + p, "fastrtps_port" + p + "_el", "sem.fastrtps_port" + p + "_mutex"}) {
+    removed += ::unlink((shm_dir + "/" + name).c_str()) == 0 ? 1 : 0;
+  }
+  return removed;
 }
 
 bool shm_port_free(const std::string& shm_dir, int port) {

@@ -27,4 +27,28 @@ void setup_logging(const std::string& agent_name, spdlog::level::level_enum leve
   spdlog::set_default_logger(std::move(logger));
 }
 
+bool RepeatLimiter::admit(const std::string& text, Clock::time_point now, std::uint64_t* left_out) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = kinds_.find(text);
+  if (it == kinds_.end()) {
+    if (kinds_.size() >= max_kinds_) {
+      auto oldest = kinds_.begin();
+      for (auto k = kinds_.begin(); k != kinds_.end(); ++k) {
+        if (k->second.last_logged < oldest->second.last_logged) oldest = k;
+      }
+      kinds_.erase(oldest);
+    }
+    kinds_.emplace(text, Kind{now, 0});
+    *left_out = 0;
+    return true;
+  }
+  if (now - it->second.last_logged < interval_) {
+    ++it->second.held;
+    return false;
+  }
+  *left_out = it->second.held;
+  it->second = Kind{now, 0};
+  return true;
+}
+
 }  // namespace coop::runtime

@@ -16,12 +16,21 @@
 ///    regenerates it, and the peers, which keep a port open for their whole life, follow. A port
 ///    file deleted and created anew is one those peers' samples never reach (measured: every
 ///    restart after the 120th unreachable, shm_kill_campaign), so coop never deletes them either.
+///  - A dead owner's port may still queue descriptors of buffers that were never read. When such
+///    a buffer's segment is gone (its writer exited, and the dead reader never opened it), Fast
+///    DDS 2.9's listener on the reused port fails on that descriptor without popping it, forever:
+///    the new owner receives nothing over shared memory and logs "Error receiving data: No such
+///    file or directory" in a tight loop (seen in the test suite: 1.1 million lines in 30 s). So
+///    claim_participant_id() prefers the ids whose dead ports no live process maps, and removes
+///    those port files before Fast DDS opens them: a fresh port has an empty queue. A port that a
+///    live peer still maps is reused as before (deleting it would cut that peer off), last.
 /// Port files are therefore bounded by the ids (2 per id, 120 ids per domain).
 /// COOP_SHM_RECLAIM=0 restores the old rule (skip every id whose port files exist): for
 /// measurements of the unreclaimed behaviour.
 #pragma once
 
 #include <cstdint>
+#include <set>
 #include <string>
 
 namespace coop::dds {
@@ -37,6 +46,15 @@ ShmUsage shm_usage(const std::string& dir);
 
 /// False when COOP_SHM_RECLAIM is "0".
 bool shm_reclaim_enabled();
+
+/// The numbers P of the `<shm_dir>/fastrtps_port<P>` files that a live process maps: one pass
+/// over /proc/<pid>/maps of the processes that may write to them (this user's; every process's
+/// as root).
+std::set<int> mapped_shm_ports(const std::string& shm_dir);
+
+/// Removes port `port`'s files from `shm_dir`: `fastrtps_port<P>`, its `_el` lock and its
+/// `sem.fastrtps_port<P>_mutex`. Returns how many existed.
+int remove_shm_port(const std::string& shm_dir, int port);
 
 /// True if no live process holds the `_el` lock of `<shm_dir>/fastrtps_port<port>` (its owner
 /// is dead or closed it), or the port does not exist.
