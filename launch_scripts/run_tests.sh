@@ -41,8 +41,9 @@ if [ -z "${COOP_SKIP_SANITIZERS:-}" ]; then
     idle=(nice -n 19)
   fi
   echo "== coop unit tests under ASan + UBSan: building in the background (${idle[*]}; log $asan_log)"
-  # setsid: its own process group, so that an early exit stops the whole build.
-  setsid "${idle[@]}" cmake --build "$ASAN_BUILD" -j "$JOBS" --target coop_unit_tests \
+  # setsid: its own process group, so that an early exit stops the whole build (-w: the job ends
+  # with the build, should setsid have to fork).
+  setsid -w "${idle[@]}" cmake --build "$ASAN_BUILD" -j "$JOBS" --target coop_unit_tests \
     >"$asan_log" 2>&1 &
   asan_pid=$!
 fi

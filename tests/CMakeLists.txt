@@ -30,12 +30,19 @@ add_library(coop_test_alloc_counter STATIC support/alloc_counter.cpp)
 target_include_directories(coop_test_alloc_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 coop_project_target(coop_test_alloc_counter)
 
+# The test drivers build at -O1 in Release: what they test is the libraries' code, built with the
+# release flags (-O3), and the drivers' own code needs no more. -O1 cuts the Release build by
+# about a minute on this 2-core machine. The benchmarks keep the release flags: their figures are
+# the ones reported.
+set(_coop_release_flags "${CMAKE_CXX_FLAGS_RELEASE}")
+string(REPLACE "-O3" "-O1" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
 add_subdirectory(unit)
-if(COOP_BUILD_BENCHMARKS)
-  add_subdirectory(bench)
-endif()
 if(COOP_WITH_DDS)
   add_subdirectory(integration)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "${_coop_release_flags}")
+if(COOP_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
 endif()
 
 # `coop_unit_tests` builds every unit-test binary (and nothing else): the sanitizer build uses it.
