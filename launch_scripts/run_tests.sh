@@ -17,7 +17,7 @@ JOBS=${COOP_JOBS:-$(nproc)}
 
 # The sanitizer build compiles while the Release tests run, at SCHED_IDLE: it takes only the CPU
 # time they leave idle (the timing-sensitive tests run one at a time, so one core mostly is), and
-# a waking test preempts it at once. On this 2-core machine that hides about 4 of its 5.5 min.
+# a waking test preempts it at once. On this 2-core machine that hides 2.5-3.5 of its 5.6 min.
 asan_pid=""
 asan_log=""
 stop_asan_build() {
