@@ -19,7 +19,9 @@
 #include <gtest/gtest.h>
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/dds/log/Log.hpp>
 
+#include "coop/dds/agent.hpp"
 #include "coop/dds/participant.hpp"
 #include "coop/dds/reader.hpp"
 #include "coop/dds/shm_reclaim.hpp"
@@ -334,6 +336,41 @@ TEST(ParticipantIdInUse, TwoParticipantsOfOneDomainGetDistinctIds) {
   EXPECT_GE(b.participant_id(), 0);
   EXPECT_NE(a.participant_id(), b.participant_id());
   EXPECT_EQ(a.raw()->get_qos().wire_protocol().participant_id, a.participant_id());
+}
+
+/// Runs an agent whose body logs `warning` twice as Fast DDS's RTPS_MSG_OUT would, then waits up
+/// to `wait` for a stop; returns the exit code and whether the body saw the stop.
+std::pair<int, bool> run_agent_logging(const std::string& warning, std::chrono::seconds wait) {
+  AgentRunner runner("wedge_probe", "monitor", "logs one Fast DDS warning");
+  std::vector<std::string> args = {"wedge_probe", "--domain",
+                                   std::to_string(testing::unique_domain())};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  bool stopped = false;
+  const int rc = runner.run(static_cast<int>(argv.size()), argv.data(), [&](AgentContext& ctx) {
+    EPROSIMA_LOG_WARNING(RTPS_MSG_OUT, warning);
+    EPROSIMA_LOG_WARNING(RTPS_MSG_OUT, warning);
+    stopped = ctx.stop_flag().wait_until(std::chrono::steady_clock::now() + wait);
+    return 0;
+  });
+  return {rc, stopped};
+}
+
+// Fast DDS 2.9 on a shared-memory port stuck on a vanished segment (shm_reclaim.hpp) logs this
+// forever; the agent stops at the first one and exits 1, so that its restart policy gives it a
+// fresh participant id and port instead of leaving it deaf.
+TEST(ShmWedge, AnAgentWhoseSharedMemoryIsStuckStopsAndExitsOne) {
+  const auto [rc, stopped] = run_agent_logging(
+      "Error receiving data: No such file or directory - 0x1 (0x2)", std::chrono::seconds(10));
+  EXPECT_TRUE(stopped) << "the wedge stopped the agent";
+  EXPECT_EQ(rc, 1);
+}
+
+TEST(ShmWedge, AnotherReceiveErrorDoesNotStopTheAgent) {
+  const auto [rc, stopped] =
+      run_agent_logging("Error receiving data: Connection refused", std::chrono::seconds(1));
+  EXPECT_FALSE(stopped);
+  EXPECT_EQ(rc, 0);
 }
 
 }  // namespace

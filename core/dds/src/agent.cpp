@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -285,6 +286,16 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
   // Before any DDS thread exists (they inherit the block); armed on this thread once they do,
   // so SIGINT/SIGTERM need no thread of their own.
   runtime::SignalStopper stopper(stop, runtime::SignalStopper::Mode::kHandler);
+  // A shared-memory transport stuck for good (set_shm_wedge_handler): stop, and exit 1. Set
+  // before the participant exists, removed on every way out of here.
+  std::atomic<bool> wedged{false};
+  set_shm_wedge_handler([&wedged, &stop] {
+    wedged.store(true);
+    stop.request();
+  });
+  struct WedgeHandlerGuard {
+    ~WedgeHandlerGuard() { set_shm_wedge_handler(nullptr); }
+  } wedge_guard;
   std::unique_ptr<Participant> participant;
   try {
     participant = std::make_unique<Participant>(
@@ -327,6 +338,12 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
     }
   }
   participant.reset();
+  if (wedged.load()) {
+    spdlog::error(
+        "stopped: this process's shared-memory transport was stuck (see the error above); exit "
+        "code 1, so that a restart gets a fresh participant id and port");
+    rc = 1;
+  }
   const int sig = stopper.received_signal();
   spdlog::info("stopped{}{} (exit code {})", sig != 0 ? " on " : "", sig != 0 ? strsignal(sig) : "",
                rc);

@@ -118,6 +118,10 @@ namespace {
 /// Set once a participant of this process runs on the coop_hosts profile.
 std::atomic<bool> g_hosts_mode{false};
 
+std::mutex g_wedge_mutex;
+std::function<void()> g_wedge_handler;
+std::atomic<bool> g_wedge_seen{false};
+
 /// The coop_hosts profile's per-host part: discovery CLIENT of every server of
 /// $COOP_DISCOVERY_SERVERS, and each UDPv4 transport of the profile restricted to 127.0.0.1 plus
 /// $COOP_INTERFACE (copies: the descriptors belong to the XML profile). Shared memory and the
@@ -421,13 +425,17 @@ class SpdlogConsumer : public eprosima::fastdds::dds::LogConsumer {
     } else {
       spdlog::log(level, "[fastdds {}] {}", category, entry.message);
     }
-    if (left_out == 0 && std::string(category) == "RTPS_MSG_OUT" &&
+    if (std::string(category) == "RTPS_MSG_OUT" &&
         entry.message.find("Error receiving data: No such file or directory") !=
-            std::string::npos) {
+            std::string::npos &&
+        !g_wedge_seen.exchange(true)) {
       spdlog::error(
           "a shared-memory port of this process is stuck on a buffer whose segment is gone (Fast "
-          "DDS 2.9 does not skip it): nothing more reaches it over shared memory. Restart the "
-          "process; 'fastdds shm clean' while no team runs removes such ports");
+          "DDS 2.9 does not skip it): nothing more reaches it over shared memory. An agent stops "
+          "(exit code 1) so that its restart gets a fresh participant id and port; 'fastdds shm "
+          "clean' while no team runs removes such ports");
+      std::lock_guard<std::mutex> lock(g_wedge_mutex);
+      if (g_wedge_handler) g_wedge_handler();
     }
   }
 
@@ -436,6 +444,11 @@ class SpdlogConsumer : public eprosima::fastdds::dds::LogConsumer {
 };
 
 }  // namespace
+
+void set_shm_wedge_handler(std::function<void()> handler) {
+  std::lock_guard<std::mutex> lock(g_wedge_mutex);
+  g_wedge_handler = std::move(handler);
+}
 
 void route_fastdds_log_to_spdlog() {
   static std::once_flag once;

@@ -2,6 +2,7 @@
 /// One DomainParticipant per process, created from a named profile of coop's XML profiles file.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -163,5 +164,12 @@ void release_participant_id(int lock_fd);
 
 /// Routes Fast DDS's own log (warnings and errors) into spdlog, once per process.
 void route_fastdds_log_to_spdlog();
+
+/// Called at most once per process, on Fast DDS's logging thread, when that log shows its
+/// shared-memory transport stuck for good: a port's listener on a buffer whose segment is gone,
+/// which Fast DDS 2.9 retries forever (shm_reclaim.hpp). Nothing reaches the process over shared
+/// memory any more; AgentRunner then stops the agent with exit code 1, so that a restart policy
+/// gives it a fresh participant id and port. Pass an empty function to remove the handler.
+void set_shm_wedge_handler(std::function<void()> handler);
 
 }  // namespace coop::dds
