@@ -252,28 +252,26 @@ class HostDaemon {
       ProcessState& p = launch_->procs[name];
       launch_->order.push_back(name);
       if (spec.role == "discovery") launch_->server_names.insert(name);
+      const auto fail = [&](int code, const std::string& why) {
+        p.state = PROCESS_FAILED;
+        p.exit_code = code;
+        p.exits = 1;
+        p.detail = why.substr(0, 160);
+        spdlog::error("launch {}: {}: {}", launch_->command.launch_id(), name, why);
+      };
       // scheduling { }: a priority this host will not give fails the process here, once,
       // instead of its start-up failing (and, for a restartable role, restarting) on its own.
       const std::string refusal = rt_priority_refusal(spec.argv, runtime::can_set_fifo_priority);
       if (!refusal.empty()) {
-        p.state = PROCESS_FAILED;
-        p.exit_code = 1;
-        p.exits = 1;
-        p.detail = ("not started: " + refusal).substr(0, 160);
-        spdlog::error("launch {}: {} not started: {}", launch_->command.launch_id(), name, refusal);
-        changed_ = true;
-        continue;
-      }
-      try {
-        launch_->of(name).start(spec);
-        p.state = PROCESS_RUNNING;
-        p.pid = static_cast<std::uint32_t>(launch_->of(name).pid(name));
-      } catch (const std::exception& e) {
-        p.state = PROCESS_FAILED;
-        p.exit_code = 127;
-        p.exits = 1;
-        p.detail = std::string(e.what()).substr(0, 160);
-        spdlog::error("launch {}: {}", launch_->command.launch_id(), e.what());
+        fail(1, "not started: " + refusal);
+      } else {
+        try {
+          launch_->of(name).start(spec);
+          p.state = PROCESS_RUNNING;
+          p.pid = static_cast<std::uint32_t>(launch_->of(name).pid(name));
+        } catch (const std::exception& e) {
+          fail(127, e.what());
+        }
       }
       changed_ = true;
     }

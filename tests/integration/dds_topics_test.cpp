@@ -340,10 +340,12 @@ TEST(ParticipantIdInUse, TwoParticipantsOfOneDomainGetDistinctIds) {
 
 /// Runs an agent whose body logs `warning` twice as Fast DDS's RTPS_MSG_OUT would, then waits up
 /// to `wait` for a stop; returns the exit code and whether the body saw the stop.
-std::pair<int, bool> run_agent_logging(const std::string& warning, std::chrono::seconds wait) {
+std::pair<int, bool> run_agent_logging(const std::string& warning, std::chrono::seconds wait,
+                                       const std::string& log_level = "info") {
   AgentRunner runner("wedge_probe", "monitor", "logs one Fast DDS warning");
   std::vector<std::string> args = {"wedge_probe", "--domain",
-                                   std::to_string(testing::unique_domain())};
+                                   std::to_string(testing::unique_domain()), "--log-level",
+                                   log_level};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   bool stopped = false;
@@ -358,11 +360,20 @@ std::pair<int, bool> run_agent_logging(const std::string& warning, std::chrono::
 
 // Fast DDS 2.9 on a shared-memory port stuck on a vanished segment (shm_reclaim.hpp) logs this
 // forever; the agent stops at the first one and exits 1, so that its restart policy gives it a
-// fresh participant id and port instead of leaving it deaf.
+// fresh participant id and port instead of leaving it deaf. (The wedge is acted on once per
+// process: ctest runs each of these cases in a process of its own.)
 TEST(ShmWedge, AnAgentWhoseSharedMemoryIsStuckStopsAndExitsOne) {
   const auto [rc, stopped] = run_agent_logging(
       "Error receiving data: No such file or directory - 0x1 (0x2)", std::chrono::seconds(10));
   EXPECT_TRUE(stopped) << "the wedge stopped the agent";
+  EXPECT_EQ(rc, 1);
+}
+
+TEST(ShmWedge, TheAgentStopsEvenWhenItsLogLevelHidesWarnings) {
+  const auto [rc, stopped] =
+      run_agent_logging("Error receiving data: No such file or directory - 0x1 (0x2)",
+                        std::chrono::seconds(10), "error");
+  EXPECT_TRUE(stopped);
   EXPECT_EQ(rc, 1);
 }
 

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <set>
 #include <tuple>
 #include <utility>
@@ -239,7 +240,8 @@ int claim_participant_id(int domain, const std::string& shm_dir, int* lock_fd) {
       return reuse_dead_ports ? !shm_port_free(shm_dir, port)
                               : exists(shm_dir + "/fastrtps_port" + std::to_string(port));
     };
-    if (taken(base + 10 + 2 * id) || taken(base + 11 + 2 * id)) {
+    const auto ports = ports_of(id);
+    if (taken(ports[0]) || taken(ports[1])) {
       continue;  // ports held by a live participant (or, without reuse, left by a dead one)
     }
     const std::string path = lock_path(id);
@@ -257,7 +259,7 @@ int claim_participant_id(int domain, const std::string& shm_dir, int* lock_fd) {
     if (reuse_dead_ports && !peer_mapped) {
       // Ours now, its owner dead, nobody maps its ports: a fresh port instead of a queue that may
       // hold descriptors of buffers gone with their writers.
-      for (const int port : ports_of(id)) {
+      for (const int port : ports) {
         if (remove_shm_port(shm_dir, port) > 0) {
           spdlog::debug("participant id {}: removed the dead owner's port {} (unmapped)", id, port);
         }
@@ -410,6 +412,20 @@ class SpdlogConsumer : public eprosima::fastdds::dds::LogConsumer {
       level = spdlog::level::trace;
     }
     const char* category = entry.context.category ? entry.context.category : "";
+    // Detected whatever the log level: an agent run with --log-level error must still stop.
+    const bool wedge = std::strcmp(category, "RTPS_MSG_OUT") == 0 &&
+                       entry.message.find("Error receiving data: No such file or directory") !=
+                           std::string::npos &&
+                       !g_wedge_seen.exchange(true);
+    if (wedge) {
+      spdlog::error(
+          "a shared-memory port of this process is stuck on a buffer whose segment is gone (Fast "
+          "DDS 2.9 does not skip it): nothing more reaches it over shared memory. An agent stops "
+          "(exit code 1) so that its restart gets a fresh participant id and port; 'fastdds shm "
+          "clean' while no team runs removes such ports");
+      std::lock_guard<std::mutex> lock(g_wedge_mutex);
+      if (g_wedge_handler) g_wedge_handler();
+    }
     if (!spdlog::default_logger_raw()->should_log(level)) {
       return;  // not logged anyway: neither counted nor remembered
     }
@@ -424,18 +440,6 @@ class SpdlogConsumer : public eprosima::fastdds::dds::LogConsumer {
                   category, entry.message, left_out);
     } else {
       spdlog::log(level, "[fastdds {}] {}", category, entry.message);
-    }
-    if (std::string(category) == "RTPS_MSG_OUT" &&
-        entry.message.find("Error receiving data: No such file or directory") !=
-            std::string::npos &&
-        !g_wedge_seen.exchange(true)) {
-      spdlog::error(
-          "a shared-memory port of this process is stuck on a buffer whose segment is gone (Fast "
-          "DDS 2.9 does not skip it): nothing more reaches it over shared memory. An agent stops "
-          "(exit code 1) so that its restart gets a fresh participant id and port; 'fastdds shm "
-          "clean' while no team runs removes such ports");
-      std::lock_guard<std::mutex> lock(g_wedge_mutex);
-      if (g_wedge_handler) g_wedge_handler();
     }
   }
 
