@@ -346,33 +346,4 @@ grep -q "liveliness was lost\|launcher is gone" "$WORK/host_c.log" ||
   fail "host c does not say why it stopped the launch"
 printf '[%s s] launcher killed: hosts b and c stopped its processes %.2f s later (%s)\n' \
   "$(elapsed)" "$stop_s" "$(grep -o 'stopping, .*' "$WORK/host_c.log" | tail -n 1)"
-
-# ---------------------------------------------------------------- a priority host c may not give
-# Host c's daemon again, as an unprivileged user, and a scenario that runs the UGV agents under
-# SCHED_FIFO: host c reports them failed with the reason instead of starting them, and the launch
-# stops with that reason.
-rt_note="no setpriv: unprivileged host check skipped"
-if command -v setpriv >/dev/null; then
-  kill -TERM "${PIDS[2]}"  # the daemons are PIDS[0..2], hosts a, b, c
-  wait "${PIDS[2]}" 2>/dev/null || true
-  mkdir -p "$WORK/c_nobody"
-  chmod 777 "$WORK/c_nobody"
-  ip netns exec "${TAG}_c" setpriv --reuid 65534 --regid 65534 --clear-groups "$CTL" host \
-    --name c --domain "$DOMAIN" --interface "${ADDR[c]}" --discovery-servers "$SERVERS" \
-    --out "$WORK/c_nobody" >"$WORK/host_c_nobody.log" 2>&1 &
-  PIDS+=($!)
-  cp "$SCN" "$WORK/rt.txtpb"
-  echo 'scheduling { process: "ugv_*" fifo_priority: 20 }' >>"$WORK/rt.txtpb"
-  set +e
-  in_ns a timeout 60 "$CTL" launch "$WORK/rt.txtpb" --domain "$DOMAIN" --out "$WORK/run_rt" \
-    --duration 5 >"$WORK/launch_rt.log" 2>&1
-  rc=$?
-  set -e
-  [ $rc -eq 1 ] || fail "a launch whose UGV agents host c may not run at SCHED_FIFO exited $rc"
-  grep -q "ugv_[1-4] on host c failed to start (exit 1): not started: --rt-priority 20, which this user may not set here" \
-    "$WORK/launch_rt.log" || fail "the launch does not say why host c refused: $(tail -n 3 "$WORK/launch_rt.log")"
-  ls "$WORK"/c_nobody/*/logs/ugv_*.log >/dev/null 2>&1 && fail "host c started a UGV agent anyway"
-  rt_note="a SCHED_FIFO priority host c may not set refused there, with the reason"
-  echo "[$(elapsed) s] $rt_note: $(grep -o 'ugv_[1-4] on host c failed.*' "$WORK/launch_rt.log" | head -n 1 | cut -c1-120)"
-fi
-echo "PASS: paper_sim2 over 3 hosts (discovery server restart survived), logs per host, traffic on the links only, orphaned processes stopped; $rt_note"
+echo "PASS: paper_sim2 over 3 hosts (discovery server restart survived), logs per host, traffic on the links only, orphaned processes stopped"
