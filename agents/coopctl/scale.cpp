@@ -266,11 +266,8 @@ std::vector<pid_t> team_pids(pid_t launcher) {
 }
 
 /// One team size: generate, launch, measure, stop, read the recording.
-/// `reuse` (server mode): the expected matches of the simple run of the same team, since a
-/// discovery client learns of the endpoints that concern its own only.
 scale::ScaleRun measure(int n, const std::string& mode, const ScaleOptions& o,
                         const scenario::Scenario& base, const fs::path& dir,
-                        const std::map<std::string, scale::ExpectedMatches>* reuse,
                         runtime::StopFlag& stop) {
   scale::ScaleRun run;
   run.ugvs = n;
@@ -312,9 +309,13 @@ scale::ScaleRun measure(int n, const std::string& mode, const ScaleOptions& o,
   }
   run.expected_agents = static_cast<int>(plan.size());
 
-  // Our participant exists before the team: builtin discovery then reports every endpoint.
+  // Our participant exists before the team: builtin discovery then reports every endpoint. With
+  // a discovery server it is a super client: a plain client would learn only of the endpoints
+  // that match its own, and so expect too few matches of every agent.
   Graph graph;  // outlives the participant, which calls it
-  dds::Participant participant(dds::ParticipantOptions{o.domain, profile, "", "coopctl_scale"});
+  dds::ParticipantOptions po{o.domain, profile, "", "coopctl_scale"};
+  po.discovery_super_client = server;
+  dds::Participant participant(po);
   participant.raw()->set_listener(&graph, fdds::StatusMask::none());
   StatusLog log;
   dds::Reader<coop::AgentStatus> status(participant, dds::topics::kAgentStatus,
@@ -360,7 +361,7 @@ scale::ScaleRun measure(int n, const std::string& mode, const ScaleOptions& o,
                     "coopctl_scale");
   }
   const auto expected_agents = [&] {
-    auto all = reuse != nullptr ? *reuse : graph.expected();
+    const auto all = graph.expected();
     std::map<std::string, scale::ExpectedMatches> out;
     for (const ProcessSpec& p : plan) {
       const auto it = all.find(p.name);
@@ -522,11 +523,6 @@ scale::ScaleRun measure(int n, const std::string& mode, const ScaleOptions& o,
   infra.stop_all(std::chrono::milliseconds(2000));
   if (server) {
     forget_local_discovery_server();
-    if (reuse == nullptr) {
-      run.notes.push_back(
-          "no simple-discovery run of this size: expected matches from what this discovery "
-          "client saw (possibly incomplete)");
-    }
   }
   latency::Report report;
   try {
@@ -690,24 +686,16 @@ int scale_command(int argc, char** argv) {
     if (stop.requested()) {
       break;
     }
-    std::map<std::string, scale::ExpectedMatches> simple_expected;
     for (const std::string& mode : o.modes) {
       if (stop.requested()) {
         break;
       }
       try {
-        const bool reuse = mode == "server" && !simple_expected.empty();
         runs.push_back(measure(n, mode, o, base,
-                               fs::path(o.out) / ("n" + std::to_string(n) + "-" + mode),
-                               reuse ? &simple_expected : nullptr, stop));
+                               fs::path(o.out) / ("n" + std::to_string(n) + "-" + mode), stop));
       } catch (const std::exception& e) {
         spdlog::error("coopctl scale: N = {}, {} discovery: {}", n, mode, e.what());
         return 1;
-      }
-      if (mode == "simple") {
-        for (const auto& a : runs.back().discovery.agents) {
-          simple_expected[a.agent] = a.expected;
-        }
       }
       std::fputs(scale::format_table({runs.back()}).c_str(), stdout);
       std::fflush(stdout);

@@ -1,9 +1,9 @@
-// `coopctl scale` on a small team: N = 4 UGVs in real time, a few seconds, with simple discovery
-// (and a discovery server when fast-discovery-server is installed). The figures of its JSON must
-// be sane: every agent of the plan found and fully matched (discovery time > 0 and bounded by the
-// settle timeout), PSS and threads read for every process, CPU measured, losses counted per
-// stream and reflected in the exit code, every periodic stream present. No speed is asserted. Bad
-// options exit 2.
+// `coopctl scale` on a small team: N = 4 UGVs in real time, a few seconds, through a discovery
+// server (when fast-discovery-server is installed), then with simple discovery. The figures of its
+// JSON must be sane: every agent of the plan found and fully matched (discovery time > 0 and
+// bounded by the settle timeout), PSS and threads read for every process, CPU measured, losses
+// counted per stream and reflected in the exit code, every periodic stream present. No speed is
+// asserted. Bad options exit 2.
 #include <unistd.h>
 
 #include <chrono>
@@ -49,9 +49,12 @@ TEST(Scale, SmallRealtimeTeamGivesSaneFigures) {
   std::filesystem::remove_all(out);
   const std::string json = out + "/scale.json";
   constexpr double kSettleTimeoutS = 30.0;
+  // The server run first: its expected matches come from coopctl scale's own view of the graph
+  // (a discovery super client), not from an earlier simple run.
+  const bool server = ::access("/usr/bin/fast-discovery-server", X_OK) == 0;
   Process scale({coopctl(), "scale", "--ugvs", "4", "--duration", "3", "--settle-timeout",
                  std::to_string(kSettleTimeoutS), "--domain", std::to_string(unique_domain()),
-                 "--out", out, "--json", json});
+                 "--discovery", server ? "server,simple" : "simple", "--out", out, "--json", json});
   const auto rc = scale.wait(300s);
   ASSERT_TRUE(rc.has_value()) << "coopctl scale did not finish";
   // 0: every run matched every agent and lost nothing; 4: a run lost samples (a figure of the
@@ -61,9 +64,9 @@ TEST(Scale, SmallRealtimeTeamGivesSaneFigures) {
   Struct doc;
   ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(read_file(json), &doc).ok());
   const auto& runs = list(doc, "runs");
-  // simple discovery, then (with fast-discovery-server installed) a discovery server
-  ASSERT_GE(runs.values_size(), 1);
-  EXPECT_EQ(text(runs.values(0).struct_value(), "discovery_mode"), "simple");
+  // (with fast-discovery-server installed) a discovery server, then simple discovery
+  ASSERT_EQ(runs.values_size(), server ? 2 : 1);
+  EXPECT_EQ(text(runs.values(0).struct_value(), "discovery_mode"), server ? "server" : "simple");
   bool any_lost = false;
   for (const Value& r : runs.values()) {
     const Struct& run = r.struct_value();

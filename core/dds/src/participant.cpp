@@ -123,11 +123,12 @@ std::mutex g_wedge_mutex;
 std::function<void()> g_wedge_handler;
 std::atomic<bool> g_wedge_seen{false};
 
-/// The coop_hosts profile's per-host part: discovery CLIENT of every server of
+/// The coop_hosts profile's per-host part: discovery CLIENT (or SUPER_CLIENT) of every server of
 /// $COOP_DISCOVERY_SERVERS, and each UDPv4 transport of the profile restricted to 127.0.0.1 plus
 /// $COOP_INTERFACE (copies: the descriptors belong to the XML profile). Shared memory and the
 /// rest of the profile are kept as the XML says.
-void apply_hosts_profile(fdds::DomainParticipantQos& qos, const std::string& profile) {
+void apply_hosts_profile(fdds::DomainParticipantQos& qos, const std::string& profile,
+                         bool super_client) {
   namespace rtps = eprosima::fastrtps::rtps;
   const char* servers_env = std::getenv(kDiscoveryServersEnv);
   const char* interface_env = std::getenv(kInterfaceEnv);
@@ -164,7 +165,8 @@ void apply_hosts_profile(fdds::DomainParticipantQos& qos, const std::string& pro
                    "' has no UDPv4 transport: the discovery servers cannot be reached");
   }
   auto& discovery = qos.wire_protocol().builtin.discovery_config;
-  discovery.discoveryProtocol = rtps::DiscoveryProtocol_t::CLIENT;
+  discovery.discoveryProtocol =
+      super_client ? rtps::DiscoveryProtocol_t::SUPER_CLIENT : rtps::DiscoveryProtocol_t::CLIENT;
   discovery.m_DiscoveryServers.clear();
   for (const auto& server : servers) {
     rtps::RemoteServerAttributes remote;
@@ -195,8 +197,9 @@ void apply_hosts_profile(fdds::DomainParticipantQos& qos, const std::string& pro
     wire.default_unicast_locator_list = shm;
   }
   g_hosts_mode.store(true);
-  spdlog::debug("participant profile '{}': discovery client of {}, UDPv4 on 127.0.0.1 and {}",
-                profile, format_discovery_servers(servers), address);
+  spdlog::debug("participant profile '{}': discovery {} of {}, UDPv4 on 127.0.0.1 and {}", profile,
+                super_client ? "super client" : "client", format_discovery_servers(servers),
+                address);
 }
 
 }  // namespace
@@ -286,7 +289,8 @@ Participant::Participant(const ParticipantOptions& options)
       profile_(options.profile.empty() ? default_profile() : options.profile),
       profiles_file_(options.profiles_file.empty() ? default_profiles_file()
                                                    : options.profiles_file),
-      domain_(options.domain) {
+      domain_(options.domain),
+      super_client_(options.discovery_super_client) {
   if (domain_ < 0 || domain_ > 232) {
     throw DdsError("domain " + std::to_string(domain_) + " is outside 0..232");
   }
@@ -311,7 +315,7 @@ Participant::Participant(const ParticipantOptions& options)
         profile_);
   }
   if (profile_ == kHostsProfile) {
-    apply_hosts_profile(qos, profile_);
+    apply_hosts_profile(qos, profile_, super_client_);
   }
   if (apply_unicast_property(qos, profile_)) {
     spdlog::debug("profile '{}': unicast over shared memory only ({}=shm)", profile_,

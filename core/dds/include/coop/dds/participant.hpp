@@ -76,6 +76,11 @@ struct ParticipantOptions {
   std::string profile;        ///< participant profile name; empty = default_profile()
   std::string profiles_file;  ///< XML file; empty = default_profiles_file()
   std::string name;           ///< participant name shown in discovery tools
+  /// coop_hosts only: a discovery SUPER_CLIENT rather than a CLIENT. A client learns only of the
+  /// endpoints that match its own; a super client learns of every endpoint the servers know, for
+  /// observers of the whole graph (coopctl scale's match counts). It costs the servers one more
+  /// full copy of the discovery data, so agents stay plain clients.
+  bool discovery_super_client = false;
 };
 
 /// Owns the process's DomainParticipant, one Publisher, one Subscriber and the topics.
@@ -130,6 +135,7 @@ class Participant {
   std::string profile_;
   std::string profiles_file_;
   int domain_ = 0;
+  bool super_client_ = false;
   int participant_id_ = -1;
   int id_lock_fd_ = -1;
   std::string endpoint_suffix_;
