@@ -14,6 +14,7 @@
 #include "coop/dds/writer.hpp"
 #include "coop/runtime/clear_on_exit.hpp"
 #include "coop/runtime/decimator.hpp"
+#include "step_plan.hpp"
 #include "ugv_translate.hpp"
 
 namespace coop::ugv {
@@ -142,9 +143,11 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
     odometry_writer.write(odometry_msg);
   };
 
-  // Realtime: set before the loop starts; a step on each accepted command, on the reader's
-  // thread (under `mutex`), so the wheels act on it now rather than at the next loop tick.
+  // Realtime: set before the loop starts, run on the readers' thread (under `mutex`): a command
+  // step on each accepted command, so the wheels act on it now rather than at the next loop
+  // tick, and the full step after each accepted encoder sample (step_plan.hpp).
   std::function<void()> on_command;
+  std::function<void()> on_encoder_step;
   // Realtime: only this robot's samples of the team-wide keyed topics (robot_filter.hpp), so N
   // UGVs do not each receive all N robots' streams. Lockstep reads them all: the tick marks name
   // the writers' last samples, which may be another robot's.
@@ -175,6 +178,9 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
           encoder_origin = m.header().origin();
           if (odometry_on_arrival) {
             publish_odometry();
+          }
+          if (on_encoder_step) {
+            on_encoder_step();
           }
         }
         log.note(dds::topics::kEncoders.info.name.data(), m.robot_id(), r);
@@ -207,22 +213,22 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
   coop::ObstacleAvoidance oa_msg;
   std::uint64_t stale_seen = 0;
   StateReporter state(ctx);
-  // One step and its actuation (and odometry when new); the loop's steps (not `reactive`) also
-  // publish v_oa and the state. Under `mutex`.
+  // One step, its wheel command when `wheels`, and odometry when new; full steps (not a command
+  // step) also publish v_oa and the state. Under `mutex`.
   runtime::Decimator oa_gate(options.oa_rate_hz);  // v_oa's rate on the wire (--oa-rate)
   if (options.oa_rate_hz > 0.0 && options.oa_rate_hz < options.rate_hz) {
     spdlog::info("v_oa published at {} Hz (every step applies it on board)", options.oa_rate_hz);
   }
-  const auto step_and_publish = [&](double now_s, bool reactive) {
+  const auto step_and_publish = [&](double now_s, bool full, bool wheels) {
     const DriverOutput& out = driver.step(now_s);
     ctx.count_stale(driver.stale_events() - stale_seen);
     stale_seen = driver.stale_events();
     const coop::Origin origin = out.command_fresh ? command_origin : coop::Origin{};
-    if (options.ideal_kinematics) {
+    if (wheels && options.ideal_kinematics) {
       to_idl(out.feature_velocity_m_s, id, now_s, actuation_msg);
       actuation_msg.header().origin(origin);
       actuation_writer->write(actuation_msg);
-    } else {
+    } else if (wheels) {
       to_idl(out.drive.wheels, id, now_s, wheel_msg);
       wheel_msg.header().origin(origin);
       wheel_writer->write(wheel_msg);
@@ -230,7 +236,7 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
     if (out.odometry_new && !odometry_on_arrival) {
       publish_odometry();
     }
-    if (reactive) {
+    if (!full) {
       return;
     }
     if (oa_gate.due(now_s)) {
@@ -240,15 +246,33 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
     }
     state.report(out);
   };
-  // Cleared before step_and_publish goes out of scope (the command reader outlives it).
-  runtime::ClearOnExit clear_on_exit{mutex, on_command};
+  StepPlan plan(options.rate_hz);  // realtime only
+  // Cleared before step_and_publish and plan go out of scope (the readers outlive them).
+  runtime::ClearOnExit clear_on_command{mutex, on_command};
+  runtime::ClearOnExit clear_on_encoder_step{mutex, on_encoder_step};
   if (!ctx.lockstep()) {  // in lockstep the StepDriver protocol alone decides when to step
     std::lock_guard<std::mutex> lock(mutex);
-    on_command = [&] { step_and_publish(step_driver.sim_time_s(), true); };
+    on_command = [&] {
+      step_and_publish(step_driver.sim_time_s(), false, true);
+      plan.on_command_step();
+    };
+    on_encoder_step = [&] {
+      const StepPlan::Step step = plan.on_encoders(step_driver.sim_time_s());
+      if (step.run) {
+        step_and_publish(step_driver.sim_time_s(), true, step.wheels);
+      }
+    };
   }
   step_driver.run([&](double now_s) {
     std::lock_guard<std::mutex> lock(mutex);
-    step_and_publish(now_s, false);
+    if (ctx.lockstep()) {
+      step_and_publish(now_s, true, true);
+      return;
+    }
+    const StepPlan::Step step = plan.on_tick(now_s);
+    if (step.run) {
+      step_and_publish(now_s, true, step.wheels);
+    }
   });
   return 0;
 }

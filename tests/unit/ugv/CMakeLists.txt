@@ -10,6 +10,7 @@ if(TARGET coop_ugv_core AND TARGET coop_sim_model)
   set_source_files_properties(closed_loop_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 endif()
 if(TARGET coop_ugv_core)
+  coop_add_unit_test(coop_ugv_step_plan_test SOURCES step_plan_test.cpp LIBS coop_ugv_core)
   # Own binary: it replaces the global operator new to count allocations.
   coop_add_unit_test(coop_ugv_no_alloc_test SOURCES no_alloc_test.cpp LIBS coop_ugv_core coop_test_alloc_counter)
 endif()
