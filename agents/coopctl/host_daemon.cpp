@@ -22,6 +22,7 @@
 
 #include "coop/dds/participant.hpp"
 #include "coop/dds/reader.hpp"
+#include "coop/dds/shm_reclaim.hpp"
 #include "coop/dds/topics.hpp"
 #include "coop/dds/writer.hpp"
 #include "coop/runtime/logging.hpp"
@@ -311,8 +312,11 @@ class HostDaemon {
     }
     publish_notes();
     launch_->stopped = true;
-    if (std::system("fastdds shm clean >/dev/null 2>&1") != 0) {
-      spdlog::debug("fastdds shm clean unavailable");
+    // Dead owners' segments and ports, unless another team (or any Fast DDS process) still runs
+    // here: it may queue descriptors of a segment that was just killed (shm_reclaim.hpp).
+    std::string kept;
+    if (!coop::dds::clean_dead_shm_when_alone(&kept)) {
+      spdlog::info("shared memory left as it is: {}", kept);
     }
     changed_ = true;
   }

@@ -28,6 +28,7 @@
 #include "compare.hpp"
 #include "coop/dds/participant.hpp"
 #include "coop/dds/reader.hpp"
+#include "coop/dds/shm_reclaim.hpp"
 #include "coop/dds/topics.hpp"
 #include "coop/dds/writer.hpp"
 #include "coop/mcap/csv_export.hpp"
@@ -610,8 +611,11 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
       spdlog::warn("{} stopped with exit code {}", name, code);
     }
   }
-  if (std::system("fastdds shm clean >/dev/null 2>&1") != 0) {
-    spdlog::debug("fastdds shm clean unavailable");
+  // Dead owners' segments and ports, unless another team (or any Fast DDS process) still runs
+  // here: it may queue descriptors of a segment that was just killed (shm_reclaim.hpp).
+  std::string why;
+  if (!coop::dds::clean_dead_shm_when_alone(&why)) {
+    spdlog::info("shared memory left as it is: {}", why);
   }
   if (rc != 0) {
     std::fprintf(stderr, "coopctl: %s\n", reason.c_str());

@@ -64,34 +64,70 @@ bool shm_reclaim_enabled() {
   return env == nullptr || std::strcmp(env, "0") != 0;
 }
 
-std::set<int> mapped_shm_ports(const std::string& shm_dir) {
-  std::set<int> ports;
-  const std::string prefix = shm_dir + "/fastrtps_port";
+namespace {
+
+/// Calls `line(pid, text)` for every line of /proc/<pid>/maps that names a file under `prefix`,
+/// for the processes whose maps this user may read and whose pushes matter: this user's (every
+/// process's as root). Shared-memory files are their creator's, mode 0644: only that user (or
+/// root) can write to them.
+template <class F>
+void scan_maps(const std::string& prefix, F&& line) {
   const uid_t me = ::geteuid();
   for (const std::string& pid : list_dir("/proc")) {
     if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) {
       continue;
     }
     struct stat st {};
-    // Port files are the creator's, mode 0644: only that user (or root) can push to them.
     if (::stat(("/proc/" + pid).c_str(), &st) != 0 || (me != 0 && st.st_uid != me)) {
       continue;
     }
     std::ifstream maps("/proc/" + pid + "/maps");  // a process that just exited has none
-    for (std::string line; std::getline(maps, line);) {
-      const auto at = line.find(prefix);
-      if (at == std::string::npos) {
-        continue;
+    for (std::string text; std::getline(maps, text);) {
+      const auto at = text.find(prefix);
+      if (at != std::string::npos) {
+        line(std::stoi(pid), text, at + prefix.size());
       }
-      const auto digits = at + prefix.size();
-      const auto end = line.find_first_not_of("0123456789", digits);
-      if (end == digits || (end != std::string::npos && line[end] != ' ')) {
-        continue;  // another file (a longer name), not a port
-      }
-      ports.insert(std::stoi(line.substr(digits, end - digits)));
     }
   }
+}
+
+}  // namespace
+
+std::set<int> mapped_shm_ports(const std::string& shm_dir) {
+  std::set<int> ports;
+  scan_maps(shm_dir + "/fastrtps_port", [&](int, const std::string& line, std::size_t digits) {
+    const auto end = line.find_first_not_of("0123456789", digits);
+    if (end == digits || (end != std::string::npos && line[end] != ' ')) {
+      return;  // another file (a longer name), not a port
+    }
+    ports.insert(std::stoi(line.substr(digits, end - digits)));
+  });
   return ports;
+}
+
+std::set<int> fastdds_shm_users(const std::string& shm_dir) {
+  std::set<int> users;
+  const int self = static_cast<int>(::getpid());
+  scan_maps(shm_dir + "/fastrtps_", [&](int pid, const std::string&, std::size_t) {
+    if (pid != self) {
+      users.insert(pid);
+    }
+  });
+  return users;
+}
+
+bool clean_dead_shm_when_alone(std::string* why) {
+  const std::set<int> users = fastdds_shm_users("/dev/shm");
+  if (!users.empty()) {
+    *why = std::to_string(users.size()) + " other process(es) use Fast DDS shared memory (pid " +
+           std::to_string(*users.begin()) + (users.size() > 1 ? ", ..." : "") + ")";
+    return false;
+  }
+  if (std::system("fastdds shm clean >/dev/null 2>&1") != 0) {
+    *why = "'fastdds shm clean' failed or is not installed";
+    return false;
+  }
+  return true;
 }
 
 int remove_shm_port(const std::string& shm_dir, int port) {

@@ -7,7 +7,8 @@
 /// lock `_el`) and two ports (`fastrtps_port<P>`, ~52 kB each, lock `_el`, mutex
 /// `sem.fastrtps_port<P>_mutex`), P being fixed by its participant id (claim_participant_id).
 ///  - A dead owner's segment is removed by the last peer that drops it (Fast DDS counts its
-///    users), or by `fastdds shm clean` (coopctl launch runs it when it ends). coop removes none
+///    users), or by `fastdds shm clean` (coopctl launch runs it when it ends, and only when no
+///    other process maps Fast DDS shared memory: clean_dead_shm_when_alone). coop removes none
 ///    while a team runs: a peer may still hold unread buffers of it in its port queue.
 ///  - Port files stay after their owner's death (and after a clean exit while a peer held them
 ///    open). claim_participant_id() used to skip every id whose port files exist, so 120 kills
@@ -53,6 +54,19 @@ bool shm_reclaim_enabled();
 /// over /proc/<pid>/maps of the processes that may write to them (this user's; every process's
 /// as root).
 std::set<int> mapped_shm_ports(const std::string& shm_dir);
+
+/// The live processes other than this one that map a Fast DDS shared-memory file of `shm_dir`
+/// (a `fastrtps_*` segment or port): every running Fast DDS participant on this machine, any
+/// domain (this user's; every process's as root).
+std::set<int> fastdds_shm_users(const std::string& shm_dir);
+
+/// Runs `fastdds shm clean` (removes the segments and ports whose owner is dead) only when no
+/// other process uses Fast DDS shared memory (fastdds_shm_users of /dev/shm is empty), and says
+/// why not otherwise in `*why`. The tool removes every dead owner's segment on the machine, of
+/// any domain: a live reader elsewhere that still queues a descriptor of such a segment (its
+/// writer was killed a moment ago) would then fail on it forever (Fast DDS 2.9, above), so the
+/// end of one team must not clean up under another. Returns whether it ran.
+bool clean_dead_shm_when_alone(std::string* why);
 
 /// Removes port `port`'s files from `shm_dir`: `fastrtps_port<P>`, its `_el` lock and its
 /// `sem.fastrtps_port<P>_mutex`. Returns how many existed.
