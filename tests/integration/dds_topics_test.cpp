@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
 #include <thread>
 #include <vector>
@@ -293,6 +294,45 @@ TEST_F(ParticipantId, ADeadPortThatALivePeerMapsIsKeptAndItsIdHandedOutLast) {
   ::close(fd);
 }
 
+// The end of a launch cleans dead owners' shared memory only when no other process uses Fast DDS
+// shared memory: fastdds_shm_users finds a process that maps a segment, and never the caller.
+TEST_F(ParticipantId, TheUsersOfFastDdsSharedMemoryAreTheProcessesThatMapIt) {
+  const std::string segment = dir_ + "/fastrtps_0123456789abcdef";
+  std::ofstream(segment) << std::string(4096, '\0');
+  std::ofstream(dir_ + "/other_file") << std::string(4096, '\0');
+  const auto map_file = [](const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDWR);
+    void* map = fd < 0 ? MAP_FAILED : ::mmap(nullptr, 4096, PROT_READ, MAP_SHARED, fd, 0);
+    if (fd >= 0) ::close(fd);
+    return map;
+  };
+  void* mine = map_file(segment);
+  ASSERT_NE(mine, MAP_FAILED);
+  EXPECT_TRUE(fastdds_shm_users(dir_).empty()) << "the caller itself does not count";
+  int ready[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const bool mapped =
+        map_file(segment) != MAP_FAILED && map_file(dir_ + "/other_file") != MAP_FAILED;
+    const char c = mapped ? '1' : '0';
+    (void)!::write(ready[1], &c, 1);
+    ::pause();
+    std::_Exit(0);
+  }
+  char c = 0;
+  ASSERT_EQ(::read(ready[0], &c, 1), 1);
+  EXPECT_EQ(c, '1');
+  EXPECT_EQ(fastdds_shm_users(dir_), (std::set<int>{static_cast<int>(child)}));
+  ::kill(child, SIGKILL);
+  ::waitpid(child, nullptr, 0);
+  EXPECT_TRUE(fastdds_shm_users(dir_).empty()) << "a dead process maps nothing";
+  ::munmap(mine, 4096);
+  ::close(ready[0]);
+  ::close(ready[1]);
+}
+
 TEST_F(ParticipantId, AKilledHolderReleasesItsId) {
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);
@@ -336,6 +376,63 @@ TEST(ParticipantIdInUse, TwoParticipantsOfOneDomainGetDistinctIds) {
   EXPECT_GE(b.participant_id(), 0);
   EXPECT_NE(a.participant_id(), b.participant_id());
   EXPECT_EQ(a.raw()->get_qos().wire_protocol().participant_id, a.participant_id());
+}
+
+/// Runs `body` in a forked process that then exits with 42; returns its exit code, or -1 if it
+/// is still alive after `wait` (killed).
+int exit_code_of(const std::function<void()>& body,
+                 std::chrono::milliseconds wait = std::chrono::seconds(20)) {
+  const pid_t child = ::fork();
+  if (child == 0) {
+    body();
+    std::_Exit(42);
+  }
+  int status = 0;
+  const auto deadline = std::chrono::steady_clock::now() + wait;
+  while (::waitpid(child, &status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() > deadline) {
+      ::kill(child, SIGKILL);
+      ::waitpid(child, &status, 0);
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+/// A stop under a TeardownWatchdog of `limit_s`, then a minute's hang ("stuck in teardown").
+std::function<void()> stuck_teardown(double limit_s, bool wedged) {
+  return [limit_s, wedged] {
+    runtime::StopFlag stop;
+    std::atomic<bool> wedge{wedged};
+    TeardownWatchdog watchdog(stop, limit_s, wedge);
+    stop.request();
+    std::this_thread::sleep_for(std::chrono::seconds(60));
+  };
+}
+
+// A process that stopped itself and then hangs in teardown must not keep its launcher waiting:
+// it exits at the limit with the code its stop implies.
+TEST(TeardownWatchdog, AProcessStuckAfterItsStopExitsAtTheLimit) {
+  EXPECT_EQ(exit_code_of(stuck_teardown(0.3, false)), 0);
+  EXPECT_EQ(exit_code_of(stuck_teardown(0.3, true)), 1) << "after a stuck transport";
+  EXPECT_EQ(exit_code_of(stuck_teardown(0.0, false), std::chrono::seconds(2)), -1)
+      << "0 disables it: still hanging 2 s after the stop";
+}
+
+TEST(TeardownWatchdog, ARunThatEndsInTimeIsLeftAlone) {
+  const int code = exit_code_of([] {
+    std::atomic<bool> wedged{false};
+    runtime::StopFlag stopped;
+    {
+      TeardownWatchdog watchdog(stopped, 0.2, wedged);
+      stopped.request();
+    }  // the run ended within the limit
+    runtime::StopFlag never;
+    { TeardownWatchdog watchdog(never, 0.2, wedged); }            // a run that ended without a stop
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // past both limits
+  });
+  EXPECT_EQ(code, 42) << "the process ended on its own, not by a watchdog";
 }
 
 /// Runs an agent whose body logs `warning` twice as Fast DDS's RTPS_MSG_OUT would, then waits up

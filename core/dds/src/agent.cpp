@@ -4,12 +4,16 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <mutex>
 #include <optional>
+#include <thread>
 
 #include <spdlog/spdlog.h>
 
@@ -120,6 +124,42 @@ void AgentContext::publish_status() {
   published_matches_ = matches_;
   status_writer_.write(s);
   last_publish_ns_.store(now);
+}
+
+TeardownWatchdog::TeardownWatchdog(runtime::StopFlag& stop, double limit_s,
+                                   const std::atomic<bool>& wedged)
+    : stop_(stop) {
+  if (!(limit_s > 0.0)) {
+    return;
+  }
+  thread_ = std::thread([this, limit_s, &wedged] {
+    stop_.wait();
+    std::unique_lock<std::mutex> lock(mutex_);
+    const auto limit = std::chrono::duration<double>(limit_s);
+    if (cv_.wait_for(lock, limit, [this] { return done_; })) {
+      return;
+    }
+    const int code = wedged.load() ? 1 : 0;
+    spdlog::error(
+        "still not ended {:.0f} s after the stop (stuck in teardown, e.g. Fast DDS deleting its "
+        "entities): exiting now with exit code {}",
+        limit_s, code);
+    spdlog::default_logger()->flush();
+    std::_Exit(code);
+  });
+}
+
+TeardownWatchdog::~TeardownWatchdog() {
+  if (!thread_.joinable()) {
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    done_ = true;
+  }
+  cv_.notify_all();
+  stop_.request();  // wakes its wait when the run ended without a stop (a start-up failure)
+  thread_.join();
 }
 
 void AgentContext::status_thread() {
@@ -304,6 +344,9 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
     std::fprintf(stderr, "%s: start-up failed: %s\n", program_.c_str(), e.what());
     return 1;
   }
+  // Created before stopper.arm_here(), so it inherits the blocked stop signals. Ends (joined)
+  // on every way out of here, after the participant is gone.
+  TeardownWatchdog watchdog(stop, teardown_limit_s_, wedged);
   if (common_.time_mode == "lockstep") {
     participant->set_endpoint_profile_suffix("_lockstep");
   }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -104,6 +105,25 @@ class AgentContext {
   std::thread thread_;
 };
 
+/// Ends the process if it has not ended `limit_s` after `stop` was requested: logs an error and
+/// exits with 0 (1 once `wedged` is set) without running destructors. AgentRunner keeps one for
+/// the whole run (set_teardown_limit). Its destructor (the run ended) stops it. A limit <= 0
+/// makes it do nothing.
+class TeardownWatchdog {
+ public:
+  TeardownWatchdog(runtime::StopFlag& stop, double limit_s, const std::atomic<bool>& wedged);
+  ~TeardownWatchdog();
+  TeardownWatchdog(const TeardownWatchdog&) = delete;
+  TeardownWatchdog& operator=(const TeardownWatchdog&) = delete;
+
+ private:
+  runtime::StopFlag& stop_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  bool done_ = false;
+  std::thread thread_;
+};
+
 /// Parses the common options, sets up logging and signals, creates the participant and runs
 /// the agent's body. Exit codes: 0 clean stop, 1 start-up or run-time failure (one line on
 /// stderr saying why), 2 bad command line.
@@ -119,10 +139,18 @@ class AgentRunner {
 
   int run(int argc, char** argv, const std::function<int(AgentContext&)>& body);
 
+  /// How long the process may take to end once a stop is requested (signal, the body's own
+  /// request, a stuck transport) before it exits anyway: a process that stopped itself (the
+  /// simulator at its duration) and then hangs in teardown (Fast DDS deleting its entities) would
+  /// otherwise keep its launcher waiting for good. The exit is logged as an error and keeps the
+  /// exit code the stop implies (0; 1 after a stuck transport). Default 30 s; 0: never.
+  void set_teardown_limit(double seconds) { teardown_limit_s_ = seconds; }
+
  private:
   std::string program_;
   std::string role_;
   std::string default_name_;
+  double teardown_limit_s_ = 30.0;
   CommonOptions common_;
   runtime::OptionParser parser_;
 };
