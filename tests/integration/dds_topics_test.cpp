@@ -76,6 +76,59 @@ TEST_F(DdsTopics, EveryTopicRoundTripsThroughItsProfile) {
 #undef COOP_ROUND_TRIP
 }
 
+/// Writes one sample for each of `n` keys (set_key(sample, k)) until the reader has taken every
+/// key once (best-effort samples may drop while matching); returns the keys it took.
+template <class T, class PS, class SetKey, class KeyOf>
+std::set<std::string> instances_taken(Participant& participant, const TopicDef<T, PS>& def, int n,
+                                      SetKey set_key, KeyOf key_of) {
+  Reader<T> reader(participant, def);
+  Writer<T> writer(participant, def);
+  EXPECT_TRUE(eventually([&] { return writer.matched() >= 1; })) << "no match";
+  std::set<std::string> keys;
+  std::vector<T> got;
+  for (int round = 0; round < 20 && static_cast<int>(keys.size()) < n; ++round) {
+    for (int k = 0; k < n; ++k) {
+      T sample;
+      set_key(sample, k);
+      if (keys.count(key_of(sample)) == 0) writer.write(sample);
+    }
+    eventually(
+        [&] {
+          got.clear();
+          reader.take(got);
+          for (const T& m : got) keys.insert(key_of(m));
+          return static_cast<int>(keys.size()) >= n;
+        },
+        200ms);
+  }
+  return keys;
+}
+
+// Every keyed topic holds a whole team's instances: 64 UGVs, or the 70 agents of a lockstep team
+// of 64. Fast DDS's default of 10 instances (the lockstep profile had it) made a lockstep team of
+// more than 5 UGVs stall at start: the simulator never heard the 11th agent announce itself.
+TEST_F(DdsTopics, KeyedTopicsHoldAWholeTeamOfInstances) {
+  constexpr int kTeam = 70;
+  const auto by_agent = [](auto& m, int k) { m.agent("agent_" + std::to_string(k)); };
+  const auto agent_of = [](const auto& m) { return m.agent().to_string(); };
+  const auto by_host = [](auto& m, int k) { m.host("host_" + std::to_string(k)); };
+  const auto host_of = [](const auto& m) { return m.host().to_string(); };
+  const auto by_robot = [](auto& m, int k) { m.robot_id(static_cast<std::uint32_t>(k + 1)); };
+  const auto robot_of = [](const auto& m) { return std::to_string(m.robot_id()); };
+  EXPECT_EQ(instances_taken(participant_, topics::kStepDone, kTeam, by_agent, agent_of).size(),
+            static_cast<std::size_t>(kTeam));
+  EXPECT_EQ(instances_taken(participant_, topics::kAgentStatus, kTeam, by_agent, agent_of).size(),
+            static_cast<std::size_t>(kTeam));
+  EXPECT_EQ(instances_taken(participant_, topics::kHostCommand, 32, by_host, host_of).size(), 32u);
+  EXPECT_EQ(instances_taken(participant_, topics::kHostStatus, 32, by_host, host_of).size(), 32u);
+  EXPECT_EQ(instances_taken(participant_, topics::kUgvVelocityCmd, 64, by_robot, robot_of).size(),
+            64u);
+  EXPECT_EQ(
+      instances_taken(participant_, topics::kObstacleAvoidance, 64, by_robot, robot_of).size(),
+      64u);
+  EXPECT_EQ(instances_taken(participant_, topics::kEncoders, 64, by_robot, robot_of).size(), 64u);
+}
+
 TEST_F(DdsTopics, TopicNamesAreUniqueAndFindable) {
   for (const TopicInfo& info : all_topics()) {
     const TopicInfo* found = find_topic(info.name);

@@ -31,7 +31,9 @@
               by SIGSTOP) is reported not alive ~250 ms later (on_liveliness_changed, with its
               publication handle). One writer may publish several instances (robot ids): the
               liveliness is the writer's, not the instance's.
-    lockstep  lockstep protocol: reliable, volatile, keep last 8
+    lockstep  lockstep protocol: reliable, volatile, keep last 8 per agent, up to 128 agents
+              (coop/sim/step_done is keyed by agent; Fast DDS's default of 10 instances stalled
+              a lockstep team of more than 5 UGVs at start). Host topics: up to 64 hosts.
     host_command  coopctl launch -> coopctl host (coop/host/command, keyed by host): reliable,
               transient local (a daemon that starts late gets the current command), keep last 1,
               MANUAL_BY_TOPIC liveliness 2 s asserted by the launcher: a daemon whose launcher
@@ -428,6 +430,9 @@
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
         <resourceLimitsQos>
+          <max_samples>1024</max_samples>
+          <max_instances>128</max_instances>
+          <max_samples_per_instance>8</max_samples_per_instance>
           <allocated_samples>4</allocated_samples>
         </resourceLimitsQos>
       </topic>
@@ -441,6 +446,9 @@
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
         <resourceLimitsQos>
+          <max_samples>1024</max_samples>
+          <max_instances>128</max_instances>
+          <max_samples_per_instance>8</max_samples_per_instance>
           <allocated_samples>4</allocated_samples>
         </resourceLimitsQos>
       </topic>
@@ -575,6 +583,9 @@
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
         <resourceLimitsQos>
+          <max_samples>64</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
           <allocated_samples>1</allocated_samples>
         </resourceLimitsQos>
       </topic>
@@ -592,6 +603,9 @@
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
         <resourceLimitsQos>
+          <max_samples>64</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
           <allocated_samples>1</allocated_samples>
         </resourceLimitsQos>
       </topic>
@@ -609,6 +623,9 @@
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
         <resourceLimitsQos>
+          <max_samples>64</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
           <allocated_samples>1</allocated_samples>
         </resourceLimitsQos>
       </topic>
@@ -626,6 +643,9 @@
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
         <resourceLimitsQos>
+          <max_samples>64</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
           <allocated_samples>1</allocated_samples>
         </resourceLimitsQos>
       </topic>
