@@ -453,39 +453,51 @@ int exit_code_of(const std::function<void()>& body,
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-/// A stop under a TeardownWatchdog of `limit_s`, then a minute's hang ("stuck in teardown").
-std::function<void()> stuck_teardown(double limit_s, bool wedged) {
-  return [limit_s, wedged] {
-    runtime::StopFlag stop;
-    std::atomic<bool> wedge{wedged};
-    TeardownWatchdog watchdog(stop, limit_s, wedge);
-    stop.request();
+/// The teardown limit armed at `limit_s` (exit code `code`), then a minute's hang ("stuck in
+/// teardown").
+std::function<void()> stuck_teardown(double limit_s, int code) {
+  return [limit_s, code] {
+    set_teardown_exit_code(code);
+    arm_teardown_alarm(limit_s);
     std::this_thread::sleep_for(std::chrono::seconds(60));
   };
 }
 
 // A process that stopped itself and then hangs in teardown must not keep its launcher waiting:
 // it exits at the limit with the code its stop implies.
-TEST(TeardownWatchdog, AProcessStuckAfterItsStopExitsAtTheLimit) {
-  EXPECT_EQ(exit_code_of(stuck_teardown(0.3, false)), 0);
-  EXPECT_EQ(exit_code_of(stuck_teardown(0.3, true)), 1) << "after a stuck transport";
-  EXPECT_EQ(exit_code_of(stuck_teardown(0.0, false), std::chrono::seconds(2)), -1)
-      << "0 disables it: still hanging 2 s after the stop";
+TEST(TeardownLimit, AProcessStuckInTeardownExitsAtTheLimit) {
+  EXPECT_EQ(exit_code_of(stuck_teardown(0.3, 0)), 0);
+  EXPECT_EQ(exit_code_of(stuck_teardown(0.3, 1)), 1) << "after a stuck transport";
+  EXPECT_EQ(exit_code_of(stuck_teardown(0.0, 0), std::chrono::seconds(2)), -1)
+      << "0 disables it: still hanging 2 s later";
 }
 
-TEST(TeardownWatchdog, ARunThatEndsInTimeIsLeftAlone) {
+TEST(TeardownLimit, ADisarmedLimitLeavesTheProcessAlone) {
   const int code = exit_code_of([] {
-    std::atomic<bool> wedged{false};
-    runtime::StopFlag stopped;
-    {
-      TeardownWatchdog watchdog(stopped, 0.2, wedged);
-      stopped.request();
-    }  // the run ended within the limit
-    runtime::StopFlag never;
-    { TeardownWatchdog watchdog(never, 0.2, wedged); }            // a run that ended without a stop
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // past both limits
+    arm_teardown_alarm(0.2);
+    disarm_teardown_alarm();  // the run ended within the limit
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
   });
-  EXPECT_EQ(code, 42) << "the process ended on its own, not by a watchdog";
+  EXPECT_EQ(code, 42) << "the process ended on its own, not at the limit";
+}
+
+// End to end: an agent whose body hangs after its stop is ended at the limit, with exit code 0.
+TEST(TeardownLimit, AnAgentStuckAfterItsStopIsEndedAtTheLimit) {
+  const int code = exit_code_of([] {
+    AgentRunner runner("teardown_probe", "monitor", "hangs after its stop");
+    runner.set_teardown_limit(1.0);
+    std::vector<std::string> args = {"teardown_probe", "--domain",
+                                     std::to_string(testing::unique_domain()), "--status-rate",
+                                     "10"};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    runner.run(static_cast<int>(argv.size()), argv.data(), [](AgentContext& ctx) {
+      ctx.stop_flag().request();
+      std::this_thread::sleep_for(std::chrono::seconds(60));  // a teardown that never ends
+      return 3;
+    });
+  });
+  EXPECT_EQ(code, 0);
 }
 
 /// Runs an agent whose body logs `warning` twice as Fast DDS's RTPS_MSG_OUT would, then waits up

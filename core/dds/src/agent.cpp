@@ -1,12 +1,12 @@
 #include "coop/dds/agent.hpp"
 
+#include <sys/time.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -126,40 +126,49 @@ void AgentContext::publish_status() {
   last_publish_ns_.store(now);
 }
 
-TeardownWatchdog::TeardownWatchdog(runtime::StopFlag& stop, double limit_s,
-                                   const std::atomic<bool>& wedged)
-    : stop_(stop) {
+namespace {
+
+std::atomic<int> g_teardown_exit_code{0};
+char g_teardown_message[128] = "teardown limit reached";
+std::size_t g_teardown_message_size = 0;
+
+extern "C" void on_teardown_alarm(int) {
+  // Async-signal-safe only: write(2) and _exit(2).
+  (void)!::write(STDERR_FILENO, g_teardown_message, g_teardown_message_size);
+  ::_exit(g_teardown_exit_code.load());
+}
+
+}  // namespace
+
+void set_teardown_exit_code(int code) { g_teardown_exit_code.store(code); }
+
+void arm_teardown_alarm(double limit_s) {
   if (!(limit_s > 0.0)) {
     return;
   }
-  thread_ = std::thread([this, limit_s, &wedged] {
-    stop_.wait();
-    std::unique_lock<std::mutex> lock(mutex_);
-    const auto limit = std::chrono::duration<double>(limit_s);
-    if (cv_.wait_for(lock, limit, [this] { return done_; })) {
-      return;
-    }
-    const int code = wedged.load() ? 1 : 0;
-    spdlog::error(
-        "still not ended {:.0f} s after the stop (stuck in teardown, e.g. Fast DDS deleting its "
-        "entities): exiting now with exit code {}",
-        limit_s, code);
-    spdlog::default_logger()->flush();
-    std::_Exit(code);
+  static std::once_flag installed;
+  std::call_once(installed, [] {
+    struct sigaction action {};
+    action.sa_handler = on_teardown_alarm;
+    sigemptyset(&action.sa_mask);
+    ::sigaction(SIGALRM, &action, nullptr);
   });
+  g_teardown_message_size = static_cast<std::size_t>(std::max(
+      0, std::snprintf(g_teardown_message, sizeof(g_teardown_message),
+                       "still not ended %.0f s after the stop (stuck in teardown, e.g. Fast DDS "
+                       "deleting its entities): exiting now\n",
+                       limit_s)));
+  g_teardown_message_size = std::min(g_teardown_message_size, sizeof(g_teardown_message) - 1);
+  itimerval timer{};
+  timer.it_value.tv_sec = static_cast<time_t>(limit_s);
+  timer.it_value.tv_usec =
+      static_cast<suseconds_t>((limit_s - static_cast<double>(timer.it_value.tv_sec)) * 1e6);
+  ::setitimer(ITIMER_REAL, &timer, nullptr);
 }
 
-TeardownWatchdog::~TeardownWatchdog() {
-  if (!thread_.joinable()) {
-    return;
-  }
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    done_ = true;
-  }
-  cv_.notify_all();
-  stop_.request();  // wakes its wait when the run ended without a stop (a start-up failure)
-  thread_.join();
+void disarm_teardown_alarm() {
+  itimerval off{};
+  ::setitimer(ITIMER_REAL, &off, nullptr);
 }
 
 void AgentContext::status_thread() {
@@ -179,6 +188,7 @@ void AgentContext::status_thread() {
   auto next = Clock::now();
   auto earliest = next;
   bool pending = true;
+  bool teardown_armed = false;
   std::uint64_t seen = 0;
   auto& signal = MatchSignal::instance();
   for (;;) {
@@ -188,6 +198,10 @@ void AgentContext::status_thread() {
     }
     if (status_stop_.requested()) {
       return;
+    }
+    if (!teardown_armed && stop_.requested()) {
+      teardown_armed = true;
+      arm_teardown_alarm(options_.teardown_limit_s);  // AgentRunner::set_teardown_limit
     }
     const auto now = Clock::now();
     if (pending && now >= earliest) {
@@ -329,8 +343,10 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
   // A shared-memory transport stuck for good (set_shm_wedge_handler): stop, and exit 1. Set
   // before the participant exists, removed on every way out of here.
   std::atomic<bool> wedged{false};
+  set_teardown_exit_code(0);
   set_shm_wedge_handler([&wedged, &stop] {
     wedged.store(true);
+    set_teardown_exit_code(1);
     stop.request();
   });
   struct WedgeHandlerGuard {
@@ -344,9 +360,10 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
     std::fprintf(stderr, "%s: start-up failed: %s\n", program_.c_str(), e.what());
     return 1;
   }
-  // Created before stopper.arm_here(), so it inherits the blocked stop signals. Ends (joined)
-  // on every way out of here, after the participant is gone.
-  TeardownWatchdog watchdog(stop, teardown_limit_s_, wedged);
+  // The teardown limit (set_teardown_limit) is disarmed on every way out of here.
+  struct TeardownAlarmGuard {
+    ~TeardownAlarmGuard() { disarm_teardown_alarm(); }
+  } teardown_guard;
   if (common_.time_mode == "lockstep") {
     participant->set_endpoint_profile_suffix("_lockstep");
   }
@@ -380,6 +397,7 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
       ctx->set_state(AGENT_STOPPING);
     }
   }
+  arm_teardown_alarm(common_.teardown_limit_s);  // the participant's deletion too
   participant.reset();
   if (wedged.load()) {
     spdlog::error(

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <atomic>
-#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -37,6 +36,8 @@ struct CommonOptions {
   std::string qos;
   /// > 0: SCHED_FIFO at this priority for every thread (set before DDS starts); 0: normal.
   int rt_priority = 0;
+  /// AgentRunner::set_teardown_limit (not a command-line option).
+  double teardown_limit_s = 30.0;
 };
 
 /// Handed to an agent's body: identity, participant, stop flag, status reporting and the loop.
@@ -105,24 +106,15 @@ class AgentContext {
   std::thread thread_;
 };
 
-/// Ends the process if it has not ended `limit_s` after `stop` was requested: logs an error and
-/// exits with 0 (1 once `wedged` is set) without running destructors. AgentRunner keeps one for
-/// the whole run (set_teardown_limit). Its destructor (the run ended) stops it. A limit <= 0
-/// makes it do nothing.
-class TeardownWatchdog {
- public:
-  TeardownWatchdog(runtime::StopFlag& stop, double limit_s, const std::atomic<bool>& wedged);
-  ~TeardownWatchdog();
-  TeardownWatchdog(const TeardownWatchdog&) = delete;
-  TeardownWatchdog& operator=(const TeardownWatchdog&) = delete;
-
- private:
-  runtime::StopFlag& stop_;
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  bool done_ = false;
-  std::thread thread_;
-};
+/// The teardown limit: arm_teardown_alarm(limit_s) starts a timer of the process (setitimer,
+/// SIGALRM; no thread of its own) at whose end the process writes "still not ended ... after the
+/// stop" to stderr and exits at once with the code set by set_teardown_exit_code (default 0),
+/// unless disarm_teardown_alarm() came first. Arming again restarts it; limit_s <= 0 does nothing.
+/// AgentRunner arms it when its agent's stop is seen (by the status thread) and again when the
+/// body returned, and disarms it before run() returns.
+void arm_teardown_alarm(double limit_s);
+void disarm_teardown_alarm();
+void set_teardown_exit_code(int code);
 
 /// Parses the common options, sets up logging and signals, creates the participant and runs
 /// the agent's body. Exit codes: 0 clean stop, 1 start-up or run-time failure (one line on
@@ -142,15 +134,15 @@ class AgentRunner {
   /// How long the process may take to end once a stop is requested (signal, the body's own
   /// request, a stuck transport) before it exits anyway: a process that stopped itself (the
   /// simulator at its duration) and then hangs in teardown (Fast DDS deleting its entities) would
-  /// otherwise keep its launcher waiting for good. The exit is logged as an error and keeps the
-  /// exit code the stop implies (0; 1 after a stuck transport). Default 30 s; 0: never.
-  void set_teardown_limit(double seconds) { teardown_limit_s_ = seconds; }
+  /// otherwise keep its launcher waiting for good. The exit is reported on stderr and keeps the
+  /// exit code the stop implies (0; 1 after a stuck transport). Default 30 s; 0: never. Counted
+  /// from when the status thread sees the stop (every status period) or the body returned.
+  void set_teardown_limit(double seconds) { common_.teardown_limit_s = seconds; }
 
  private:
   std::string program_;
   std::string role_;
   std::string default_name_;
-  double teardown_limit_s_ = 30.0;
   CommonOptions common_;
   runtime::OptionParser parser_;
 };
