@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -127,6 +128,44 @@ TEST_F(DdsTopics, KeyedTopicsHoldAWholeTeamOfInstances) {
       instances_taken(participant_, topics::kObstacleAvoidance, 64, by_robot, robot_of).size(),
       64u);
   EXPECT_EQ(instances_taken(participant_, topics::kEncoders, 64, by_robot, robot_of).size(), 64u);
+}
+
+/// How many of `rounds` getKey() calls on `type`, from each of two threads at once (agents "a" and
+/// "b"), gave another handle than the same call alone.
+template <class Type>
+int concurrent_key_errors(Type& type, int rounds) {
+  const auto handle_of = [&type](const char* agent) {
+    StepDone sample;
+    sample.agent(agent);
+    eprosima::fastrtps::rtps::InstanceHandle_t h;
+    type.getKey(&sample, &h);
+    return h;
+  };
+  const auto a = handle_of("a");
+  const auto b = handle_of("b");
+  std::atomic<int> errors{0};
+  const auto hammer = [&](const char* agent,
+                          const eprosima::fastrtps::rtps::InstanceHandle_t& want) {
+    StepDone sample;
+    sample.agent(agent);
+    for (int i = 0; i < rounds; ++i) {
+      eprosima::fastrtps::rtps::InstanceHandle_t h;
+      type.getKey(&sample, &h);
+      if (!(h == want)) ++errors;
+    }
+  };
+  std::thread ta(hammer, "a", a);
+  std::thread tb(hammer, "b", b);
+  ta.join();
+  tb.join();
+  return errors.load();
+}
+
+// Keys computed by a writer and the receive thread at once stay right (KeyLocked): the raw
+// generated type support shares one key buffer and MD5 state between them.
+TEST(KeyLocked, ConcurrentKeysOfOneTypeSupportAreEachRight) {
+  KeyLocked<StepDonePubSubType> type;
+  EXPECT_EQ(concurrent_key_errors(type, 200000), 0);
 }
 
 TEST_F(DdsTopics, TopicNamesAreUniqueAndFindable) {

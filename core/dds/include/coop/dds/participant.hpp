@@ -71,6 +71,27 @@ std::string default_profile();
 /// (empty when unset). Throws DdsError naming COOP_QOS when it does not parse.
 runtime::QosSettings default_qos_settings();
 
+/// A generated type support whose getKey() is serialized. fastddsgen's getKey() (Fast DDS 2.9)
+/// serializes the key into a buffer and hashes it with an MD5 state that are members of the
+/// type support, which every writer and reader of the topic in this participant share: a writer
+/// computing its sample's key while the receive thread computes an incoming one's corrupt each
+/// other's instance handle. Each corrupted handle is a spurious instance, and once a keyed
+/// reader's instances reach its max_instances it refuses new ones ("History has reached the
+/// maximum number of instances", logged every few tens of seconds by lockstep agents, which both
+/// write and read coop/sim/step_done).
+template <class PubSub>
+class KeyLocked final : public PubSub {
+ public:
+  bool getKey(void* data, eprosima::fastrtps::rtps::InstanceHandle_t* handle,
+              bool force_md5 = false) override {
+    std::lock_guard<std::mutex> lock(key_mutex_);
+    return PubSub::getKey(data, handle, force_md5);
+  }
+
+ private:
+  std::mutex key_mutex_;
+};
+
 struct ParticipantOptions {
   int domain = 0;
   std::string profile;        ///< participant profile name; empty = default_profile()
@@ -98,7 +119,8 @@ class Participant {
   template <class T, class PubSub>
   eprosima::fastdds::dds::Topic* topic(const TopicDef<T, PubSub>& def) {
     return topic_impl(
-        def.info, +[]() -> eprosima::fastdds::dds::TopicDataType* { return new PubSub(); });
+        def.info,
+        +[]() -> eprosima::fastdds::dds::TopicDataType* { return new KeyLocked<PubSub>(); });
   }
 
   eprosima::fastdds::dds::DomainParticipant* raw() { return participant_; }
