@@ -454,6 +454,25 @@ TEST_F(ParticipantId, AKilledHolderReleasesItsId) {
   for (int f : fds) release_participant_id(f);
 }
 
+// Ports are 7400 + 250 domain + 10 + 2 id (+1): on domain 232 only ids 0..62 stay below 65536.
+// Fast DDS refused a higher one ("Calculated port number is too high"): the bench on domain 232
+// failed once that domain's low ids had all been used.
+TEST_F(ParticipantId, TheHighestDomainHandsOutOnlyIdsWhosePortsExist) {
+  std::vector<int> ids;
+  std::vector<int> fds;
+  for (int lock = -1, id = 0; (id = claim_participant_id(232, dir_, &lock)) >= 0;) {
+    ids.push_back(id);
+    fds.push_back(lock);
+  }
+  ASSERT_EQ(ids.size(), 63u);
+  EXPECT_EQ(*std::max_element(ids.begin(), ids.end()), 62);
+  EXPECT_LE(7400 + 250 * 232 + 11 + 2 * 62, 65535);
+  for (int l : fds) release_participant_id(l);
+  const std::vector<int> low = claim_all(0, dir_);
+  EXPECT_EQ(low.size(), 120u) << "a low domain keeps its 120 ids";
+  for (int l : low) release_participant_id(l);
+}
+
 TEST_F(ParticipantId, AnUnwritableDirectoryLeavesTheChoiceToFastDds) {
   int fd = 123;
   EXPECT_EQ(claim_participant_id(0, dir_ + "/missing", &fd), -1);

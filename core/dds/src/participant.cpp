@@ -208,8 +208,9 @@ int claim_participant_id(int domain, const std::string& shm_dir, int* lock_fd) {
   *lock_fd = -1;
   const bool reuse_dead_ports = shm_reclaim_enabled();  // see shm_reclaim.hpp
   // Fast DDS's default port mapping: PB 7400, DG 250, PG 2, unicast offsets d1 = 10 (discovery)
-  // and d3 = 11 (user data). Ids above 119 would run into the next domain's ports.
-  constexpr int kMaxId = 119;
+  // and d3 = 11 (user data). Ids above 119 would run into the next domain's ports, and on the
+  // highest domains the ports must stay below 65536 (domain 232: ids 0..62).
+  const int kMaxId = std::min(119, (65535 - 11 - (7400 + 250 * domain)) / 2);
   const auto exists = [](const std::string& path) {
     struct stat st {};
     return ::stat(path.c_str(), &st) == 0;
@@ -271,7 +272,7 @@ int claim_participant_id(int domain, const std::string& shm_dir, int* lock_fd) {
     return id;
   }
   spdlog::warn("no free participant id on domain {} ({}): leaving the choice to Fast DDS", domain,
-               reuse_dead_ports ? "all 120 held by live participants"
+               reuse_dead_ports ? "all " + std::to_string(kMaxId + 1) + " held by live participants"
                                 : "held, or their ports left by dead processes while "
                                   "COOP_SHM_RECLAIM=0; try 'fastdds shm clean'");
   return -1;
