@@ -27,7 +27,8 @@
 ///    live peer still maps is reused as before (deleting it would cut that peer off), last. If
 ///    one of those is stuck all the same, the agent stops with exit code 1 at the first such
 ///    line (set_shm_wedge_handler), so that a restart gets it a fresh id.
-/// Port files are therefore bounded by the ids (2 per id, 120 ids per domain).
+/// Port files are therefore bounded by the ids (2 per id, 120 ids per domain; 63 on domain 232,
+/// whose higher ids' ports would pass 65535).
 /// COOP_SHM_RECLAIM=0 restores the old rule (skip every id whose port files exist): for
 /// measurements of the unreclaimed behaviour.
 #pragma once
