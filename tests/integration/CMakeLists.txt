@@ -100,7 +100,11 @@ coop_add_dds_test(team_test team SERIAL
                           coop_ugv coop_localizer coop_record)
 target_compile_definitions(team_test PRIVATE COOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # coopctl topic echo / hz, mission (live, survives a controller restart) and export on a team.
-coop_add_dds_test(coopctl_tools_test team SERIAL PARALLEL "CoopctlTools.ALockstep*"
+# All serial, the lockstep fault campaign too: beside another test it failed 2 of 6 suite runs
+# (a process killed while pushing into a peer's shared-memory port leaves that port's mutex
+# locked, Fast DDS 2.9 stalls 1 s on each push to it, and the loaded run ended before its third
+# fault); alone it passed 4 of 4.
+coop_add_dds_test(coopctl_tools_test team SERIAL
                   SOURCES coopctl_tools_test.cpp
                   DEPENDS coopctl coop_sim coop_controller coop_weighting coop_mission coop_uav
                           coop_ugv coop_localizer coop_record)
