@@ -257,9 +257,10 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
       plan.on_command_step();
     };
     on_encoder_step = [&] {
-      const StepPlan::Step step = plan.on_encoders(step_driver.sim_time_s());
+      const double now_s = step_driver.sim_time_s();
+      const StepPlan::Step step = plan.on_encoders(now_s);
       if (step.run) {
-        step_and_publish(step_driver.sim_time_s(), true, step.wheels);
+        step_and_publish(now_s, true, step.wheels);
       }
     };
   }

@@ -101,7 +101,7 @@ TEST(Latency, LockstepRecordingGivesSaneFigures) {
       EXPECT_EQ(number(t, "restarts"), 0.0) << "nothing restarts in this run";
       // Lockstep: every stream and command sample of a tick is delivered (reliable variants)
       // and the recorder takes part in the lockstep, so nothing is lost. Status is best effort.
-      if (info->qos == "stream" || info->qos == "command") {
+      if (info->qos == "stream" || info->qos == "command" || info->qos == "actuator") {
         EXPECT_EQ(number(t, "lost"), 0.0) << "lockstep loses no sample";
       }
       EXPECT_GE(number(field(t, "inter_arrival_us"), "count"), 1.0);

@@ -120,6 +120,72 @@ TEST(QosSettingsDds, SameSettingsAtBothEndsExchangeSamples) {
   EXPECT_EQ(writer.incompatible(), 0u);
 }
 
+/// Two writers of robot 2's wheel command in `writers`, one reader in `reader_p`, on the table's
+/// profile or `profile`: how many of the two writers the reader hears in 100 rounds.
+int writers_heard(Participant& writers, Participant& reader_p, const std::string& profile) {
+  ReaderOptions ro;
+  ro.qos_profile = profile;
+  WriterOptions wo;
+  wo.qos_profile = profile;
+  Reader<WheelSpeedCommand> reader(reader_p, topics::kWheelCmd, {}, ro);
+  Writer<WheelSpeedCommand> first(writers, topics::kWheelCmd, wo);
+  Writer<WheelSpeedCommand> second(writers, topics::kWheelCmd, wo);
+  EXPECT_TRUE(eventually([&] { return first.matched() >= 1 && second.matched() >= 1; }));
+  WheelSpeedCommand c;
+  c.robot_id(2);
+  bool heard_first = false;
+  bool heard_second = false;
+  std::vector<WheelSpeedCommand> got;
+  // Keep-last 1 per robot: take after each write, so that one writer's sample does not replace
+  // the other's in the reader's history.
+  const auto write_and_take = [&](Writer<WheelSpeedCommand>& w, double left) {
+    c.left_rad_s(left);
+    EXPECT_TRUE(w.write(c));
+    std::this_thread::sleep_for(5ms);
+    got.clear();
+    reader.take(got);
+    for (const WheelSpeedCommand& m : got) {
+      heard_first = heard_first || m.left_rad_s() == 1.0;
+      heard_second = heard_second || m.left_rad_s() == 2.0;
+    }
+  };
+  for (int i = 0; i < 100; ++i) {
+    write_and_take(first, 1.0);
+    write_and_take(second, 2.0);
+  }
+  return static_cast<int>(heard_first) + static_cast<int>(heard_second);
+}
+
+// The actuator commands (a robot agent's wheel and rotor speeds to the simulator) have one writer
+// per robot: SHARED ownership and no deadline, whose timer every write would restart. A second
+// writer of the same robot, as a restarted agent's while the killed one's is still matched, is
+// heard at once. (Under EXCLUSIVE ownership with equal strengths only one writer of the
+// instance was; the controller's commands keep it, and their deadline, for the standby.)
+TEST(QosSettingsDds, ActuatorCommandsAreSharedWithoutADeadline) {
+  const auto p_owner = make("qos_actuator", "");
+  Participant& p = *p_owner;
+  for (const TopicInfo* info : {&topics::kWheelCmd.info, &topics::kRotorCmd.info,
+                                &topics::kUavActuation.info, &topics::kUgvActuation.info}) {
+    SCOPED_TRACE(std::string(info->name));
+    EXPECT_EQ(std::string(info->qos), "actuator");
+    for (const auto& q : {detail::writer_qos(p, *info, {}).ownership().kind,
+                          detail::reader_qos(p, *info, {}).ownership().kind}) {
+      EXPECT_EQ(q, fdds::SHARED_OWNERSHIP_QOS);
+    }
+    EXPECT_EQ(seconds(detail::writer_qos(p, *info, {}).deadline().period), -1.0);
+    EXPECT_EQ(seconds(detail::reader_qos(p, *info, {}).deadline().period), -1.0);
+  }
+  EXPECT_EQ(detail::reader_qos(p, topics::kUgvVelocityCmd.info, {}).ownership().kind,
+            fdds::EXCLUSIVE_OWNERSHIP_QOS);
+  EXPECT_DOUBLE_EQ(
+      seconds(detail::reader_qos(p, topics::kUgvVelocityCmd.info, {}).deadline().period), 0.05);
+
+  const auto sim_owner = make("qos_actuator_sim", "");
+  EXPECT_EQ(writers_heard(p, *sim_owner, ""), 2);
+  // The control: the same exchange on the controller's `command` profile hears one writer.
+  EXPECT_EQ(writers_heard(p, *sim_owner, "command"), 1);
+}
+
 TEST(QosSettingsDds, ReliableWriterServesABestEffortReader) {
   const auto a_owner = make("qos_rel_w", "reliability=reliable");
   Participant& a = *a_owner;

@@ -19,8 +19,11 @@
   Endpoint profiles (the topic table in core/dds/include/coop/dds/topics.hpp names one per
   topic; the same name is used for the writer and the reader):
     stream    periodic data: best effort, keep last 1, volatile
-    command   velocity/actuator commands: best effort, keep last 1, EXCLUSIVE ownership so
-              hot-standby writers can take over; MANUAL_BY_TOPIC liveliness (every write asserts)
+    command   the controller's velocity commands: best effort, keep last 1, EXCLUSIVE ownership
+              so hot-standby writers can take over, handed over on the topic table's 50 ms
+              deadline; no liveliness lease
+    actuator  a robot agent's rotor/wheel (or ideal-kinematics velocity) commands to the
+              simulator: as command, but SHARED ownership and no deadline (one writer per robot)
     state     latched settings (mission): reliable, transient local, keep last 1
     event     aperiodic events: reliable, transient local, keep last 32
     status    agent status/liveliness: best effort, keep last 1, MANUAL_BY_TOPIC lease 1.5 s
@@ -42,7 +45,7 @@
     host_status   coopctl host -> coopctl launch (coop/host/status, keyed by host): reliable,
               volatile, keep last 1, MANUAL_BY_TOPIC liveliness 2 s (written every 0.5 s).
   With - -time-mode lockstep, a profile X_lockstep (if present) replaces X: stream_lockstep,
-  command_lockstep and presence_lockstep are reliable with deeper histories so that no sample
+  command_lockstep, actuator_lockstep and presence_lockstep are reliable with deeper histories so that no sample
   of a tick is lost. presence_lockstep keeps MANUAL_BY_TOPIC liveliness but with a 10 s lease:
   in lockstep the wall clock stalls whenever the simulator waits for a slow or dead agent (up to
   - -lockstep-timeout, 2 s by default), during which no agent writes, so a short lease would drop
@@ -289,6 +292,48 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
+    <!-- actuator: a robot agent's own actuator commands to the simulator (rotor and wheel speeds,
+         the ideal-kinematics velocities): one writer per robot, so no standby to hand over to.
+         As command but SHARED ownership and no deadline (the topic table gives none): a
+         restarted agent's first command acts at once, and no write restarts a deadline timer.
+         Each such restart woke Fast DDS's event thread on both ends: at N = 30, 100 wakes a
+         second in every UGV agent and about 1000 in the simulator. The simulator judges a
+         robot's commands stale itself (its fail-safe). -->
+    <data_writer profile_name="actuator">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>128</max_samples>
+          <max_instances>128</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>2</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <ownership><kind>SHARED</kind></ownership>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="actuator">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>128</max_samples>
+          <max_instances>128</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>2</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <ownership><kind>SHARED</kind></ownership>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
     <data_writer profile_name="state">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
@@ -528,6 +573,49 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>2</sec></lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+    <!-- actuator_lockstep: command_lockstep with SHARED ownership (see actuator). -->
+    <data_writer profile_name="actuator_lockstep">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>2048</max_samples>
+          <max_instances>128</max_instances>
+          <max_samples_per_instance>16</max_samples_per_instance>
+          <allocated_samples>4</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <ownership><kind>SHARED</kind></ownership>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>2</sec></lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="actuator_lockstep">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>2048</max_samples>
+          <max_instances>128</max_instances>
+          <max_samples_per_instance>16</max_samples_per_instance>
+          <allocated_samples>4</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <ownership><kind>SHARED</kind></ownership>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration><sec>2</sec></lease_duration>

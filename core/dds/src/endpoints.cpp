@@ -48,14 +48,15 @@ std::string profile_of(const TopicInfo& info, const std::string& override_profil
 
 /// The endpoint profiles of periodic data, whose reliability and depth the settings change.
 bool periodic_profile(const std::string& profile) {
-  return profile == "stream" || profile == "command" || profile == "presence";
+  return profile == "stream" || profile == "command" || profile == "actuator" ||
+         profile == "presence";
 }
 
 /// The profiles whose MANUAL_BY_TOPIC liveliness lease the settings change, where they have one
-/// (`command` has none in real time: its deadline does that work, see the profiles file; its
-/// lockstep variant has one).
+/// (`command` and `actuator` have none in real time, see the profiles file; their lockstep
+/// variants have one).
 bool leased_profile(const std::string& profile) {
-  return profile == "command" || profile == "presence";
+  return profile == "command" || profile == "actuator" || profile == "presence";
 }
 
 /// The deadline of an endpoint: the table's, changed by the settings, unless the options give

@@ -39,8 +39,10 @@ struct TopicDef {
 // coop/sim/uav_velocity and coop/sim/ugv_velocity are the actuators of the ideal-kinematics
 // mode (the paper's MATLAB setting): the robot agents forward the velocity they would realize
 // (v_A; v_G,i + v_oa,i) to the simulator instead of rotor and wheel speeds.
-// Deadlines: commands must arrive at least every 50 ms (5 periods at 100 Hz); the controller
-// and the robot agents treat a command older than its valid_for_s as stale in any case.
+// Deadlines: the controller's commands must arrive at least every 50 ms (5 periods at 100 Hz):
+// a missed deadline hands ownership to the standby controller. The robot agents treat a command
+// older than its valid_for_s as stale in any case. The actuator commands (profile "actuator",
+// one writer per robot) have none: the simulator judges them stale itself.
 #define COOP_TOPICS(X)                                                                             \
   X(kSimClock, "coop/sim/clock", SimClock, "sim.idl", "stream", 100.0, 0.0, false)                 \
   X(kStepDone, "coop/sim/step_done", StepDone, "sim.idl", "lockstep", 0.0, 0.0, true)              \
@@ -52,18 +54,18 @@ struct TopicDef {
   X(kCamera, "coop/uav/camera", CameraFeatures, "sensors.idl", "stream", 30.0, 0.0, false)         \
   X(kEncoders, "coop/ugv/encoders", WheelEncoders, "sensors.idl", "stream", 100.0, 0.0, true)      \
   X(kLaserScan, "coop/ugv/scan", LaserScan, "sensors.idl", "stream", 10.0, 0.0, true)              \
-  X(kRotorCmd, "coop/uav/rotor_cmd", RotorSpeedCommand, "commands.idl", "command", 500.0, 0.05,    \
+  X(kRotorCmd, "coop/uav/rotor_cmd", RotorSpeedCommand, "commands.idl", "actuator", 500.0, 0.0,    \
     false)                                                                                         \
-  X(kWheelCmd, "coop/ugv/wheel_cmd", WheelSpeedCommand, "commands.idl", "command", 100.0, 0.05,    \
+  X(kWheelCmd, "coop/ugv/wheel_cmd", WheelSpeedCommand, "commands.idl", "actuator", 100.0, 0.0,    \
     true)                                                                                          \
   X(kUavVelocityCmd, "coop/uav/velocity_cmd", UavVelocityCommand, "commands.idl", "command",       \
     100.0, 0.05, false)                                                                            \
   X(kUgvVelocityCmd, "coop/ugv/velocity_cmd", UgvVelocityCommand, "commands.idl", "command",       \
     100.0, 0.05, true)                                                                             \
-  X(kUavActuation, "coop/sim/uav_velocity", UavVelocityCommand, "commands.idl", "command", 100.0,  \
-    0.05, false)                                                                                   \
-  X(kUgvActuation, "coop/sim/ugv_velocity", UgvVelocityCommand, "commands.idl", "command", 100.0,  \
-    0.05, true)                                                                                    \
+  X(kUavActuation, "coop/sim/uav_velocity", UavVelocityCommand, "commands.idl", "actuator", 100.0, \
+    0.0, false)                                                                                    \
+  X(kUgvActuation, "coop/sim/ugv_velocity", UgvVelocityCommand, "commands.idl", "actuator", 100.0, \
+    0.0, true)                                                                                     \
   X(kOdometry, "coop/ugv/odometry", Odometry, "estimation.idl", "stream", 100.0, 0.0, true)        \
   X(kEstimates, "coop/localizer/estimates", RelativeEstimates, "estimation.idl", "stream", 30.0,   \
     0.0, false)                                                                                    \
