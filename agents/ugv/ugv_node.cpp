@@ -1,5 +1,7 @@
 #include "ugv_node.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <mutex>
@@ -148,6 +150,7 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
   // tick, and the full step after each accepted encoder sample (step_plan.hpp).
   std::function<void()> on_command;
   std::function<void()> on_encoder_step;
+  double encoder_sample_s = 0.0;  // the last accepted encoder sample's sim time (under `mutex`)
   // Realtime: only this robot's samples of the team-wide keyed topics (robot_filter.hpp), so N
   // UGVs do not each receive all N robots' streams. Lockstep reads them all: the tick marks name
   // the writers' last samples, which may be another robot's.
@@ -176,6 +179,7 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
         const InputResult r = driver.set_encoders(from_idl(m));
         if (r == InputResult::kAccepted) {
           encoder_origin = m.header().origin();
+          encoder_sample_s = m.header().sim_time_s();
           if (odometry_on_arrival) {
             publish_odometry();
           }
@@ -246,7 +250,17 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
     }
     state.report(out);
   };
-  StepPlan plan(options.rate_hz);  // realtime only
+  // Realtime only. Idle ticks: (k + 1) periods within half the encoder timeout, at most 5
+  // periods (50 ms at 100 Hz with the 0.1 s timeout), so a robot whose encoders stop is still
+  // stopped on time (step_plan.hpp).
+  const double half_timeout_periods = 0.5 * options.config.encoder_timeout_s * options.rate_hz;
+  const auto idle_ticks =
+      static_cast<unsigned>(std::clamp(std::floor(half_timeout_periods + 1e-9) - 1.0, 0.0, 4.0));
+  StepPlan plan(options.rate_hz, idle_ticks);
+  if (!ctx.lockstep() && idle_ticks > 0) {
+    spdlog::info("loop: up to {} idle tick(s) left out while the encoders step the robot",
+                 idle_ticks);
+  }
   // Cleared before step_and_publish and plan go out of scope (the readers outlive them).
   runtime::ClearOnExit clear_on_command{mutex, on_command};
   runtime::ClearOnExit clear_on_encoder_step{mutex, on_encoder_step};
@@ -258,7 +272,7 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
     };
     on_encoder_step = [&] {
       const double now_s = step_driver.sim_time_s();
-      const StepPlan::Step step = plan.on_encoders(now_s);
+      const StepPlan::Step step = plan.on_encoders(now_s, encoder_sample_s);
       if (step.run) {
         step_and_publish(now_s, true, step.wheels);
       }
@@ -274,6 +288,7 @@ int run_ugv_agent(dds::AgentContext& ctx, const UgvAgentOptions& options) {
     if (step.run) {
       step_and_publish(now_s, true, step.wheels);
     }
+    step_driver.skip_ticks(plan.idle_ticks());
   });
   return 0;
 }

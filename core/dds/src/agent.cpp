@@ -68,8 +68,13 @@ AgentContext::~AgentContext() {
 void AgentContext::run_loop(double rate_hz, const std::function<void()>& fn,
                             double max_catch_up_s) {
   runtime::RateLoop loop(rate_hz, max_catch_up_s);
+  skip_ticks_ = 0;
   while (loop.wait_next(stop_)) {
     fn();
+    if (skip_ticks_ > 0) {
+      loop.skip(skip_ticks_);
+      skip_ticks_ = 0;
+    }
     overruns_.store(loop.overruns());
     catch_ups_.store(loop.caught_up());
     loop_rate_hz_.store(loop.measured_rate_hz());

@@ -43,12 +43,18 @@ bool RateLoop::wait_next(StopFlag& stop) {
   return true;
 }
 
+void RateLoop::skip(std::uint64_t ticks) {
+  next_ += period_ * static_cast<Clock::rep>(ticks);
+  skipped_ += ticks;
+}
+
 double RateLoop::measured_rate_hz() const {
-  if (iterations_ < 2) {
+  const std::uint64_t ticks = iterations_ + skipped_;
+  if (iterations_ < 1 || ticks < 2) {
     return 0.0;
   }
   const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
-  return elapsed > 0.0 ? static_cast<double>(iterations_ - 1) / elapsed : 0.0;
+  return elapsed > 0.0 ? static_cast<double>(ticks - 1) / elapsed : 0.0;
 }
 
 }  // namespace coop::runtime

@@ -74,6 +74,26 @@ TEST(RateLoop, ALagBeyondTheCatchUpRestartsTheSchedule) {
   EXPECT_EQ(loop.caught_up(), 0u);
 }
 
+// skip(4) at 100 Hz: the next iteration is the fifth tick after, on the same schedule, and the
+// skipped ticks count in the measured rate.
+TEST(RateLoop, SkippedTicksAreLeftOutOnTheSameSchedule) {
+  RateLoop loop(100.0);
+  StopFlag stop;
+  ASSERT_TRUE(loop.wait_next(stop));
+  const auto first = std::chrono::steady_clock::now();
+  loop.skip(4);
+  ASSERT_TRUE(loop.wait_next(stop));
+  EXPECT_GE(std::chrono::steady_clock::now() - first, 49ms) << "tick 5, 50 ms after tick 0";
+  ASSERT_TRUE(loop.wait_next(stop));  // tick 6
+  const auto elapsed = std::chrono::steady_clock::now() - first;
+  EXPECT_GE(elapsed, 59ms);
+  EXPECT_EQ(loop.iterations(), 3u);
+  EXPECT_EQ(loop.skipped(), 4u);
+  EXPECT_EQ(loop.overruns(), 0u);
+  // 7 ticks of the schedule in about 60 ms: about 100 Hz, not the 3 iterations' 33 Hz.
+  EXPECT_GT(loop.measured_rate_hz(), 60.0);
+}
+
 TEST(RateLoop, StopInterruptsTheSleepAtOnce) {
   RateLoop loop(0.1);  // one tick every 10 s
   StopFlag stop;

@@ -61,6 +61,9 @@ class AgentContext {
   /// Calls `fn` at `rate_hz` until a stop is requested; overruns appear in the status.
   /// (`max_catch_up_s`: see runtime::RateLoop; 0 restarts the schedule after any overrun.)
   void run_loop(double rate_hz, const std::function<void()>& fn, double max_catch_up_s = 0.0);
+  /// From inside run_loop's `fn` (its thread): leave out the loop's next `ticks` ticks
+  /// (runtime::RateLoop::skip). They still count in the loop rate of coop/status.
+  void skip_loop_ticks(std::uint32_t ticks) { skip_ticks_ = ticks; }
 
   /// Sets the state shown on coop/status; a change is logged once (warn if not running).
   void set_state(AgentState state, const std::string& detail = {});
@@ -94,6 +97,7 @@ class AgentContext {
   std::atomic<std::uint32_t> robot_id_{0};
   std::atomic<std::uint64_t> rejected_{0};
   std::atomic<std::uint64_t> stale_{0};
+  std::uint32_t skip_ticks_ = 0;  // run_loop's thread only
   std::atomic<std::uint64_t> overruns_{0};
   std::atomic<std::uint64_t> catch_ups_{0};
   std::atomic<double> loop_rate_hz_{0.0};

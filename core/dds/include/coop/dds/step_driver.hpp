@@ -71,6 +71,13 @@ class StepDriver {
   /// measured pace, by at most a clock period and a tick, never going back:
   /// runtime::SimClockEstimate::now).
   double sim_time_s() const;
+  /// Realtime, from inside the step: leave out the next `ticks` steps of the loop (the agent's
+  /// own events already step it; AgentContext::skip_loop_ticks). Lockstep: ignored.
+  void skip_ticks(std::uint32_t ticks) {
+    if (!lockstep_) {
+      ctx_.skip_loop_ticks(ticks);
+    }
+  }
   bool lockstep() const { return lockstep_; }
   std::uint64_t ticks() const { return ticks_.load(); }
   std::uint64_t timeouts() const { return timeouts_.load(); }

@@ -26,12 +26,19 @@ class RateLoop {
   /// the middle of the sleep).
   bool wait_next(StopFlag& stop);
 
+  /// Leaves out the next `ticks` ticks of the schedule: the next wait_next() sleeps until the
+  /// tick after them, on the same schedule. For a loop whose work another thread already does at
+  /// its rate (a UGV agent steps on its encoder samples): idle ticks cost a wake-up each.
+  void skip(std::uint64_t ticks);
+
   double period_s() const { return std::chrono::duration<double>(period_).count(); }
   std::uint64_t iterations() const { return iterations_; }
   std::uint64_t overruns() const { return overruns_; }
   /// Ticks that ran late, without sleeping, to catch up with the schedule.
   std::uint64_t caught_up() const { return caught_up_; }
-  /// Iterations per second measured since the first tick.
+  /// Ticks left out by skip().
+  std::uint64_t skipped() const { return skipped_; }
+  /// Ticks of the schedule per second since the first one: iterations and skipped ticks.
   double measured_rate_hz() const;
 
  private:
@@ -42,6 +49,7 @@ class RateLoop {
   std::uint64_t iterations_ = 0;
   std::uint64_t overruns_ = 0;
   std::uint64_t caught_up_ = 0;
+  std::uint64_t skipped_ = 0;
 };
 
 }  // namespace coop::runtime
