@@ -14,9 +14,10 @@
 /// each still wakes the agent (about 30 us of CPU on this VM, 100 times a second per robot): the
 /// tick then lets the loop leave out its next `max_idle_ticks` ticks (StepDriver::skip_ticks).
 /// Should the encoders stop, the next tick that runs (at most max_idle_ticks + 1 periods later)
-/// is not covered, steps, and the ticks run at the loop rate again, so the driver's encoder
-/// timeout still stops the robot on time as long as (max_idle_ticks + 1) periods stay within
-/// half of that timeout (ugv_node.cpp).
+/// leaves nothing out (the last sample is by then over 1.25 periods old; it may itself be covered
+/// by the samples of its skipped ticks), and from the tick after it every tick steps. So the
+/// driver's encoder timeout still stops the robot on time as long as (max_idle_ticks + 1)
+/// periods stay within half of that timeout (ugv_node.cpp).
 ///
 /// One wheel command per cycle: a full step skips its wheel command when a command step already
 /// wrote one since the previous full step (it was computed a fraction of a period ago from the
