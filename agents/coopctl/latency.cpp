@@ -162,7 +162,7 @@ class TypedLiveTap : public LiveTap {
               std::lock_guard<std::mutex> lock(sink_.mutex);
               sink_.collector.add(topic_, s);
             },
-            dds::ReaderOptions{0.0, {}}) {}
+            dds::ReaderOptions::observer()) {}
   int matched() const override { return reader_.matched(); }
 
  private:

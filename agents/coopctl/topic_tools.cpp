@@ -69,7 +69,7 @@ class TypedAnyReader : public AnyReader {
         keyed_(def.info.keyed),
         reader_(
             p, def, [this](const T& s, const fdds::SampleInfo& info) { on_sample(s, info); },
-            dds::ReaderOptions{0.0, {}}) {}
+            dds::ReaderOptions::observer()) {}
   int matched() const override { return reader_.matched(); }
 
  private:

@@ -53,8 +53,7 @@ class TypedTap : public Tap {
             [this](const T& sample, const eprosima::fastdds::dds::SampleInfo&) {
               on_sample(sample);
             },
-            // No deadline: a recorder must not complain about topics nobody publishes.
-            dds::ReaderOptions{0.0, {}}) {}
+            dds::ReaderOptions::observer()) {}
 
   void drive_with(dds::StepDriver& driver) override { driver.input(reader_); }
   std::uint64_t received() const override { return reader_.received(); }

@@ -38,6 +38,10 @@ int main(int argc, char** argv) {
     std::set<std::uint32_t> warned_ids;
     auto& p = ctx.participant();
     coop::dds::Writer<coop::WeightingGain> out(p, coop::dds::topics::kWeightingGain);
+    // The gain needs the v_oa values only (stale ones age out by --stale-after): its reader watches
+    // no liveliness, which would cost an event-thread wake per sample (reader.hpp).
+    coop::dds::ReaderOptions oa_options;
+    oa_options.watch_liveliness = false;
     coop::dds::Reader<coop::ObstacleAvoidance> oa(
         p, coop::dds::topics::kObstacleAvoidance,
         [&](const coop::ObstacleAvoidance& m, const eprosima::fastdds::dds::SampleInfo&) {
@@ -51,7 +55,8 @@ int main(int argc, char** argv) {
                            ugv_ids);
             }
           }
-        });
+        },
+        oa_options);
     // The whole mission is checked (as the controller does), not only k_oa: a mission the
     // controller refuses must not change the gain either.
     coop::controller::RevisionGate revisions;

@@ -2,9 +2,11 @@
 // qos { }): applied over the XML profiles to the right endpoints only, accepted by Fast DDS, both
 // ends with the same settings exchange samples, and ends with different settings are reported
 // as a QoS mismatch.
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -184,6 +186,71 @@ TEST(QosSettingsDds, ActuatorCommandsAreSharedWithoutADeadline) {
   EXPECT_EQ(writers_heard(p, *sim_owner, ""), 2);
   // The control: the same exchange on the controller's `command` profile hears one writer.
   EXPECT_EQ(writers_heard(p, *sim_owner, "command"), 1);
+}
+
+// A reader made with watch_liveliness = false (the recorder's, the tools', the weighting gain's
+// v_oa) requests no lease: it hears a writer whose lease a watching reader refuses, and Fast DDS
+// tracks no liveliness for it (no alive writer counted), while a watching reader next to it
+// sees the writer alive.
+TEST(QosSettingsDds, AReaderWithoutLivelinessHearsAnyLeaseAndTracksNone) {
+  const auto r_owner = make("qos_observer_r", "");
+  Participant& r = *r_owner;
+  ReaderOptions observer;
+  observer.watch_liveliness = false;
+  const auto q = detail::reader_qos(r, topics::kObstacleAvoidance.info, observer);
+  EXPECT_EQ(q.liveliness().kind, fdds::AUTOMATIC_LIVELINESS_QOS);
+  EXPECT_EQ(seconds(q.liveliness().lease_duration), -1.0);
+  EXPECT_EQ(
+      seconds(detail::reader_qos(r, topics::kObstacleAvoidance.info, ReaderOptions::observer())
+                  .liveliness()
+                  .lease_duration),
+      -1.0);
+  EXPECT_EQ(
+      seconds(detail::reader_qos(r, topics::kObstacleAvoidance.info, ReaderOptions::observer())
+                  .deadline()
+                  .period),
+      -1.0);
+
+  Reader<ObstacleAvoidance> passive(r, topics::kObstacleAvoidance, {}, observer);
+  Reader<ObstacleAvoidance> watching(r, topics::kObstacleAvoidance);
+  EXPECT_THROW(passive.on_liveliness([](const LivelinessEvent&) {}), std::logic_error);
+  EXPECT_NO_THROW(watching.on_liveliness([](const LivelinessEvent&) {}));
+  {
+    // The table's 250 ms lease: both readers match; only the watching one counts it alive.
+    const auto w_owner = make("qos_observer_w", "");
+    Writer<ObstacleAvoidance> writer(*w_owner, topics::kObstacleAvoidance);
+    ASSERT_TRUE(eventually([&] { return writer.matched() >= 2; }));
+    ObstacleAvoidance oa;
+    oa.robot_id(4);
+    std::vector<ObstacleAvoidance> got;
+    for (int i = 0; i < 50 && (got.empty() || watching.alive_writers() < 1); ++i) {
+      ASSERT_TRUE(writer.write(oa));
+      eventually([&] { return passive.take(got) > 0; }, 100ms);
+    }
+    ASSERT_FALSE(got.empty());
+    EXPECT_EQ(got.front().robot_id(), 4u);
+    EXPECT_EQ(watching.alive_writers(), 1);
+    EXPECT_EQ(passive.alive_writers(), 0);
+  }
+  {
+    // A 500 ms lease: the watching reader (250 ms) refuses it, the passive one hears it.
+    const auto w_owner = make("qos_observer_w500", "lease_ms=500");
+    Writer<ObstacleAvoidance> writer(*w_owner, topics::kObstacleAvoidance);
+    ASSERT_TRUE(eventually([&] { return writer.matched() >= 1 && writer.incompatible() >= 1; }));
+    EXPECT_EQ(writer.matched(), 1);
+    ObstacleAvoidance oa;
+    oa.robot_id(5);
+    std::vector<ObstacleAvoidance> got;
+    const auto heard = [&] {
+      return std::any_of(got.begin(), got.end(),
+                         [](const ObstacleAvoidance& m) { return m.robot_id() == 5u; });
+    };
+    for (int i = 0; i < 50 && !heard(); ++i) {
+      ASSERT_TRUE(writer.write(oa));
+      eventually([&] { return passive.take(got) > 0; }, 100ms);
+    }
+    EXPECT_TRUE(heard());
+  }
 }
 
 TEST(QosSettingsDds, ReliableWriterServesABestEffortReader) {

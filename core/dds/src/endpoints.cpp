@@ -157,6 +157,10 @@ fdds::DataReaderQos reader_qos(Participant& participant, const TopicInfo& info,
   const runtime::QosSettings settings = participant.qos_settings();
   qos.deadline().period = to_duration(deadline_of(info, options.deadline_s, settings));
   apply_settings(qos, profile, settings);
+  if (!options.watch_liveliness) {
+    qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+    qos.liveliness().lease_duration = eprosima::fastrtps::c_TimeInfinite;
+  }
   log_endpoint("reader", info, profile, qos, settings);
   return qos;
 }

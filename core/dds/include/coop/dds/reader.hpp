@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,22 @@ struct ReaderOptions {
   /// Keyed per-robot topics (Header, then robot_id): only this robot's samples, through the
   /// content filter of robot_filter.hpp (applied by the writer when it can).
   std::optional<std::uint32_t> robot_id = std::nullopt;
+  /// false: this reader requests no liveliness (AUTOMATIC, infinite lease), whatever the
+  /// profile says. It matches any writer's liveliness and Fast DDS then keeps no per-writer
+  /// lease for it: a reader of a MANUAL_BY_TOPIC topic otherwise re-arms a timer on the
+  /// participant's event thread for every sample (coop/ugv/oa at N = 30: about 3000 wakes/s).
+  /// For readers that only want the data (recorder, tools, the weighting gain). Such a reader
+  /// reports no liveliness changes (Reader::on_liveliness refuses it).
+  bool watch_liveliness = true;
+
+  /// An observer of the data (recorder, coopctl's tools): no deadline (it must not complain
+  /// about topics nobody publishes) and no liveliness.
+  static ReaderOptions observer() {
+    ReaderOptions o;
+    o.deadline_s = 0.0;
+    o.watch_liveliness = false;
+    return o;
+  }
 };
 
 /// A writer's liveliness changed, as seen by this reader.
@@ -99,7 +116,8 @@ class Reader {
         info_(def.info),
         topic_name_(def.info.name),
         listener_(std::string(def.info.name)),
-        callback_(std::move(callback)) {
+        callback_(std::move(callback)),
+        watch_liveliness_(options.watch_liveliness) {
     if (callback_) {
       listener_.on_data = [this](eprosima::fastdds::dds::DataReader* r) { drain(r); };
     }
@@ -140,8 +158,13 @@ class Reader {
     std::atomic_store(&marks_, std::move(table));
   }
 
-  /// Called (on a Fast DDS thread) when a matched writer becomes alive or not alive.
+  /// Called (on a Fast DDS thread) when a matched writer becomes alive or not alive. Throws
+  /// std::logic_error on a reader made with watch_liveliness = false (it would never be called).
   void on_liveliness(std::function<void(const LivelinessEvent&)> fn) {
+    if (!watch_liveliness_) {
+      throw std::logic_error("reader of " + topic_name_ +
+                             " was made with watch_liveliness = false: it sees no liveliness");
+    }
     listener_.on_liveliness = std::move(fn);
   }
 
@@ -171,6 +194,7 @@ class Reader {
   std::string topic_name_;
   detail::ReaderListenerBase listener_;
   Callback callback_;
+  bool watch_liveliness_;
   std::shared_ptr<runtime::MarkTable> marks_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   T scratch_;
