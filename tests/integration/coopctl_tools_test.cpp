@@ -180,8 +180,13 @@ TEST(CoopctlTools, ScheduledAndRequestedFaultsAreInjectedRecordedAndSurvived) {
   std::ofstream(out + "/faults.txtpb")
       << scenario << "faults { at_s: 3 target: \"ugv:3\" signal: \"STOP\" restart_after_s: 1 }\n"
       << "faults { at_s: 6 target: \"localizer\" restart_after_s: 1 }\n";
+  // 22 s: the last fault ends at 7 s. A kill -9 can leave a shared-memory port's mutex locked,
+  // which stalls the writers into it (the simulator among them) for 3-5 s (README, "A kill -9
+  // can stall the team's shared memory"); seen once in a dozen runs with 16 s, where the task had
+  // not reconverged by the end (e_p 0.046). From the localizer's restart it takes about 2 s to
+  // fall below 0.01 (0.06 at 8 s, 0.01 at 10 s, 4e-8 at 22 s in a run without a stall).
   Process team({coopctl(), "launch", out + "/faults.txtpb", "--domain", d, "--out", out + "/run",
-                "--duration", "16", "--time-mode", "realtime"});
+                "--duration", "22", "--time-mode", "realtime"});
   std::this_thread::sleep_for(3s);
   std::tie(rc, text) = run({"kill", "ugv:2", "--domain", d, "--restart-after", "1"});
   EXPECT_EQ(rc, 0) << text;
