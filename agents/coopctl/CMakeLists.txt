@@ -54,7 +54,7 @@ target_link_libraries(coopctl PRIVATE coop_coopctl_hosts)
 # the teams and watching discovery are linked into coopctl.
 add_library(coop_coopctl_scale STATIC scale_stats.cpp)
 target_include_directories(coop_coopctl_scale PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(coop_coopctl_scale PUBLIC coop_scenario coop_coopctl_sweep coop_proto)
+target_link_libraries(coop_coopctl_scale PUBLIC coop_scenario coop_coopctl_sweep coop_proto coop_runtime)
 coop_project_target(coop_coopctl_scale)
 target_sources(coopctl PRIVATE scale.cpp local_discovery_server.cpp discovery_probe.cpp)
 set_source_files_properties(

@@ -434,6 +434,7 @@ int host_command(int argc, char** argv) {
   // The participant and every process this daemon starts read these (coop_hosts profile).
   ::setenv(dds::kInterfaceEnv, interface_address.c_str(), 1);
   ::setenv(dds::kDiscoveryServersEnv, servers.c_str(), 1);
+  ::setenv(dds::kHostEnv, name.c_str(), 1);  // who they are, in the others' QoS MISMATCH lines
   dds::route_fastdds_log_to_spdlog();
   runtime::StopFlag stop;
   runtime::SignalStopper stopper(stop);

@@ -316,7 +316,7 @@ scale::ScaleRun measure(int n, const std::string& mode, const ScaleOptions& o,
   dds::ParticipantOptions po{o.domain, profile, "", "coopctl_scale"};
   po.discovery_super_client = server;
   dds::Participant participant(po);
-  participant.raw()->set_listener(&graph, fdds::StatusMask::none());
+  participant.peers().forward_to(&graph);
   StatusLog log;
   dds::Reader<coop::AgentStatus> status(participant, dds::topics::kAgentStatus,
                                         [&](const coop::AgentStatus& a, const fdds::SampleInfo&) {

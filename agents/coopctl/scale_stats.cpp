@@ -214,31 +214,6 @@ std::vector<std::pair<pid_t, pid_t>> list_processes() {
 
 // ---------------------------------------------------------------------------------- discovery
 
-bool compatible(const EndpointQos& w, const EndpointQos& r) {
-  if (r.reliable && !w.reliable) {
-    return false;
-  }
-  if (w.durability < r.durability) {
-    return false;
-  }
-  if (w.exclusive != r.exclusive) {
-    return false;
-  }
-  if (w.liveliness < r.liveliness) {
-    return false;
-  }
-  const auto longer = [](double a, double b) {  // a > b, negative = infinite
-    if (a < 0.0) {
-      return b >= 0.0;
-    }
-    return b >= 0.0 && a > b;
-  };
-  if (longer(w.lease_s, r.lease_s)) {
-    return false;
-  }
-  return !longer(w.deadline_s, r.deadline_s);
-}
-
 std::map<std::string, ExpectedMatches> expected_matches(const std::vector<Endpoint>& endpoints) {
   std::map<std::string, ExpectedMatches> out;
   std::map<std::string, std::vector<const Endpoint*>> by_topic;

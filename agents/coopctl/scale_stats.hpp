@@ -15,6 +15,7 @@
 #include <string_view>
 #include <vector>
 
+#include "coop/runtime/qos_match.hpp"
 #include "scenario.pb.h"
 
 namespace coop::coopctl::scale {
@@ -62,16 +63,10 @@ std::vector<std::pair<pid_t, pid_t>> list_processes();
 
 // ---------------------------------------------------------------------------------- discovery
 
-/// The QoS of an endpoint that decides whether a writer and a reader match (DDS 1.4, 2.2.3:
-/// requested/offered), as builtin discovery announces it.
-struct EndpointQos {
-  bool reliable = false;
-  int durability = 0;        ///< 0 volatile, 1 transient local, 2 transient, 3 persistent
-  bool exclusive = false;    ///< ownership kind
-  int liveliness = 0;        ///< 0 automatic, 1 manual by participant, 2 manual by topic
-  double lease_s = -1.0;     ///< liveliness lease; < 0 = infinite
-  double deadline_s = -1.0;  ///< < 0 = infinite
-};
+/// The QoS of an endpoint that decides whether a writer and a reader match, and the rule
+/// (coop/runtime/qos_match.hpp, shared with the agents' QoS MISMATCH reports).
+using runtime::compatible;
+using runtime::EndpointQos;
 
 /// One DataWriter or DataReader of the domain.
 struct Endpoint {
@@ -82,11 +77,6 @@ struct Endpoint {
   bool writer = false;
   EndpointQos qos;
 };
-
-/// True when the writer's offered QoS satisfies the reader's requested QoS: reliability and
-/// durability at least as strong, the same ownership kind, liveliness kind at least as strong
-/// with a lease no longer, deadline period no longer.
-bool compatible(const EndpointQos& writer, const EndpointQos& reader);
 
 /// For every participant: the matches its endpoints should have, i.e. for each of its writers
 /// the readers of the domain on the same topic and type with a compatible QoS, plus for each of

@@ -6,7 +6,8 @@ add_library(coop_dds ${COOP_CORE_LIBRARY_TYPE}
   src/endpoints.cpp
   src/topics.cpp
   src/agent.cpp
-  src/step_driver.cpp)
+  src/step_driver.cpp
+  src/peer_directory.cpp)
 target_include_directories(coop_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(coop_dds PUBLIC coop_idl coop_runtime fastrtps fastcdr)
 target_compile_definitions(coop_dds PRIVATE

@@ -12,6 +12,9 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ringbuffer_sink.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include "coop/dds/participant.hpp"
 #include "coop/dds/reader.hpp"
@@ -287,6 +290,121 @@ TEST(QosSettingsDds, DifferentSettingsAreAMismatchNotSilence) {
     EXPECT_TRUE(eventually([&] { return writer.incompatible() >= 1; }));
     EXPECT_EQ(writer.matched(), 0);
   }
+}
+
+/// Every line the default logger writes while it lives (create it before the participants and
+/// destroy it after them: the logger's sinks are not guarded against concurrent changes).
+class LogCapture {
+ public:
+  LogCapture() : sink_(std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(512)) {
+    spdlog::default_logger()->sinks().push_back(sink_);
+  }
+  ~LogCapture() {
+    auto& sinks = spdlog::default_logger()->sinks();
+    sinks.erase(std::remove(sinks.begin(), sinks.end(), sink_), sinks.end());
+  }
+  LogCapture(const LogCapture&) = delete;
+  LogCapture& operator=(const LogCapture&) = delete;
+  /// The lines that contain every one of `parts`.
+  std::vector<std::string> with(const std::vector<std::string>& parts) const {
+    std::vector<std::string> out;
+    for (const std::string& line : sink_->last_formatted()) {
+      if (std::all_of(parts.begin(), parts.end(),
+                      [&](const std::string& p) { return line.find(p) != std::string::npos; })) {
+        out.push_back(line);
+      }
+    }
+    return out;
+  }
+
+ private:
+  std::shared_ptr<spdlog::sinks::ringbuffer_sink_mt> sink_;
+};
+
+std::string host_name() {
+  char buf[256] = {};
+  return gethostname(buf, sizeof buf - 1) == 0 ? std::string(buf) : std::string("unknown");
+}
+
+// Fast DDS's incompatible-QoS status names neither end; each participant's peer directory names
+// both, the failed policy and both values, once per pair, whichever end appears first.
+TEST(QosSettingsDds, AMismatchNamesBothEndsAndThePolicyOnceWhicheverComesFirst) {
+  LogCapture log;
+  const std::string who = "(pid " + std::to_string(getpid()) + " on host " + host_name() + ")";
+  const std::string lease =
+      "liveliness lease: the reader requests 250 ms, the writer offers 500 ms";
+  for (const bool reader_first : {true, false}) {
+    SCOPED_TRACE(reader_first ? "reader first" : "writer first");
+    const std::string w_name = reader_first ? "named_w_late" : "named_w_early";
+    const std::string r_name = reader_first ? "named_r_early" : "named_r_late";
+    const auto w_owner = make(w_name, "lease_ms=500");
+    const auto r_owner = make(r_name, "");
+    std::unique_ptr<Reader<ObstacleAvoidance>> reader;
+    std::unique_ptr<Writer<ObstacleAvoidance>> writer;
+    if (reader_first) {
+      reader = std::make_unique<Reader<ObstacleAvoidance>>(*r_owner, topics::kObstacleAvoidance);
+      std::this_thread::sleep_for(300ms);
+      writer = std::make_unique<Writer<ObstacleAvoidance>>(*w_owner, topics::kObstacleAvoidance);
+    } else {
+      writer = std::make_unique<Writer<ObstacleAvoidance>>(*w_owner, topics::kObstacleAvoidance);
+      std::this_thread::sleep_for(300ms);
+      reader = std::make_unique<Reader<ObstacleAvoidance>>(*r_owner, topics::kObstacleAvoidance);
+    }
+    ASSERT_TRUE(eventually(
+        [&] { return w_owner->peers().mismatches() >= 1 && r_owner->peers().mismatches() >= 1; }));
+    std::this_thread::sleep_for(300ms);  // nothing more comes
+    EXPECT_EQ(w_owner->peers().mismatches(), 1u);
+    EXPECT_EQ(r_owner->peers().mismatches(), 1u);
+    EXPECT_EQ(writer->matched(), 0);
+    EXPECT_EQ(log.with({"QoS MISMATCH on coop/ugv/oa: this writer ('" + w_name +
+                        "') and the reader of '" + r_name + "' " + who + ": " + lease +
+                        "; no data flows between them"})
+                  .size(),
+              1u);
+    // Fast DDS's own callbacks (which name neither end) stay quiet once the pair is named.
+    EXPECT_TRUE(log.with({"policy this writer does not offer"}).empty());
+    EXPECT_TRUE(log.with({"policy this reader requests"}).empty());
+    EXPECT_EQ(log.with({"QoS MISMATCH on coop/ugv/oa: this reader ('" + r_name +
+                        "') and the writer of '" + w_name + "' " + who + ": " + lease})
+                  .size(),
+              1u);
+  }
+  {
+    // Compatible ends: matched, nothing reported.
+    const auto a = make("named_ok_w", "");
+    const auto b = make("named_ok_r", "");
+    Reader<ObstacleAvoidance> reader(*b, topics::kObstacleAvoidance);
+    Writer<ObstacleAvoidance> writer(*a, topics::kObstacleAvoidance);
+    ASSERT_TRUE(eventually([&] { return writer.matched() >= 1 && reader.matched() >= 1; }));
+    EXPECT_EQ(a->peers().mismatches(), 0u);
+    EXPECT_EQ(b->peers().mismatches(), 0u);
+    EXPECT_TRUE(log.with({"named_ok_"}).empty());
+  }
+}
+
+// Same topic, another type (a stale build, a hand-written tool): Fast DDS never matches them and
+// reports nothing; the directory does, at the coop end.
+TEST(QosSettingsDds, AnotherTypeOnATopicIsReportedNotSilent) {
+  LogCapture log;
+  const auto a = make("typed_r", "");
+  const auto b = make("typed_w", "");
+  Reader<Altimeter> reader(*a, topics::kAltimeter);
+  fdds::TypeSupport imu(new ImuPubSubType());
+  ASSERT_EQ(imu.register_type(b->raw()), ReturnCode_t::RETCODE_OK);
+  fdds::Topic* topic = b->raw()->create_topic(std::string(topics::kAltimeter.info.name),
+                                              imu.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  ASSERT_NE(topic, nullptr);
+  fdds::DataWriter* w = b->publisher()->create_datawriter(topic, fdds::DATAWRITER_QOS_DEFAULT);
+  ASSERT_NE(w, nullptr);
+  EXPECT_TRUE(eventually([&] { return a->peers().mismatches() >= 1; }));
+  EXPECT_EQ(log.with({"TYPE MISMATCH on coop/uav/altimeter: this reader ('typed_r') and the "
+                      "writer of 'typed_w'",
+                      "types: coop::Altimeter here, coop::Imu there"})
+                .size(),
+            1u);
+  EXPECT_EQ(reader.matched(), 0);
+  b->publisher()->delete_datawriter(w);
+  b->raw()->delete_topic(topic);
 }
 
 TEST(QosSettingsDds, CoopQosEnvironmentIsTheDefault) {

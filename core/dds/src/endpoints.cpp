@@ -42,6 +42,49 @@ eprosima::fastrtps::Duration_t to_duration(double seconds) {
                        : eprosima::fastrtps::c_TimeInfinite;
 }
 
+double seconds_of(const eprosima::fastrtps::Duration_t& d) {
+  return d == eprosima::fastrtps::c_TimeInfinite ? -1.0 : static_cast<double>(d.to_ns()) * 1e-9;
+}
+
+/// One of our endpoints as the peer directory keeps it.
+template <class Qos>
+EndpointRecord local_record(std::string topic, std::string type, const Qos& qos, bool writer,
+                            const eprosima::fastrtps::rtps::GuidPrefix_t& participant) {
+  EndpointRecord e;
+  e.topic = std::move(topic);
+  e.type = std::move(type);
+  e.writer = writer;
+  e.qos.reliable = qos.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS;
+  e.qos.durability = static_cast<int>(qos.durability().kind);
+  e.qos.exclusive = qos.ownership().kind == fdds::EXCLUSIVE_OWNERSHIP_QOS;
+  e.qos.liveliness = static_cast<int>(qos.liveliness().kind);
+  e.qos.lease_s = seconds_of(qos.liveliness().lease_duration);
+  e.qos.deadline_s = seconds_of(qos.deadline().period);
+  e.participant = participant_key(participant);
+  return e;
+}
+
+/// Tells the directory of `w` (idempotent); true if it has named a mismatch of it.
+bool named_by_directory(PeerDirectory* peers, const std::string& topic, fdds::DataWriter* w) {
+  if (peers == nullptr || w == nullptr) {
+    return false;
+  }
+  const std::string key = endpoint_key(w->guid());
+  peers->add_local(key, local_record(topic, w->get_topic()->get_type_name(), w->get_qos(), true,
+                                     w->guid().guidPrefix));
+  return peers->reported_for(key) > 0;
+}
+
+bool named_by_directory(PeerDirectory* peers, const std::string& topic, fdds::DataReader* r) {
+  if (peers == nullptr || r == nullptr) {
+    return false;
+  }
+  const std::string key = endpoint_key(r->guid());
+  peers->add_local(key, local_record(topic, r->type().get_type_name(), r->get_qos(), false,
+                                     r->guid().guidPrefix));
+  return peers->reported_for(key) > 0;
+}
+
 std::string profile_of(const TopicInfo& info, const std::string& override_profile) {
   return override_profile.empty() ? std::string(info.qos) : override_profile;
 }
@@ -177,12 +220,14 @@ fdds::DataWriter* create_writer(Participant& participant, fdds::Topic* topic, co
   // Data sharing (Fast DDS's AUTO for bounded types) runs a listener thread per reader; the
   // shared-memory transport delivers the same samples on the participant's one receive thread.
   qos.data_sharing().off();
+  listener->peers = &participant.peers();  // before: Fast DDS may call it from the creation
   fdds::DataWriter* writer =
       participant.publisher()->create_datawriter(topic, qos, listener, fdds::StatusMask::all());
   if (writer == nullptr) {
     throw DdsError("cannot create a writer on " + std::string(info.name) + " with profile '" +
                    profile_of(info, options.qos_profile) + "'");
   }
+  named_by_directory(&participant.peers(), std::string(info.name), writer);
   return writer;
 }
 
@@ -206,12 +251,14 @@ fdds::DataReader* create_reader(Participant& participant, fdds::Topic* topic, co
                      " filter on " + std::string(info.name));
     }
   }
+  listener->peers = &participant.peers();  // before: Fast DDS may call it from the creation
   fdds::DataReader* reader = participant.subscriber()->create_datareader(description, qos, listener,
                                                                          fdds::StatusMask::all());
   if (reader == nullptr) {
     throw DdsError("cannot create a reader on " + std::string(info.name) + " with profile '" +
                    profile_of(info, options.qos_profile) + "'");
   }
+  named_by_directory(&participant.peers(), std::string(info.name), reader);
   return reader;
 }
 
@@ -222,9 +269,15 @@ void WriterListener::on_publication_matched(fdds::DataWriter*,
   spdlog::debug("{}: writer matched {} reader(s)", topic_, s.current_count);
 }
 
-void WriterListener::on_offered_incompatible_qos(fdds::DataWriter*,
+void WriterListener::on_offered_incompatible_qos(fdds::DataWriter* w,
                                                  const fdds::OfferedIncompatibleQosStatus& s) {
   ++incompatible_;
+  if (named_by_directory(peers, topic_, w)) {
+    // The directory has named both ends already (peer_directory.hpp).
+    spdlog::debug("{}: {} incompatible reader(s), last on {}", topic_, s.total_count,
+                  policy_name(s.last_policy_id));
+    return;
+  }
   spdlog::error(
       "QoS MISMATCH on {}: a reader requested a {} policy this writer does not offer; no data "
       "flows between them ({} incompatible reader(s) so far)",
@@ -244,7 +297,12 @@ void ReaderListenerBase::on_subscription_matched(fdds::DataReader*,
 }
 
 void ReaderListenerBase::on_requested_incompatible_qos(
-    fdds::DataReader*, const fdds::RequestedIncompatibleQosStatus& s) {
+    fdds::DataReader* r, const fdds::RequestedIncompatibleQosStatus& s) {
+  if (named_by_directory(peers, topic_, r)) {
+    spdlog::debug("{}: {} incompatible writer(s), last on {}", topic_, s.total_count,
+                  policy_name(s.last_policy_id));
+    return;
+  }
   spdlog::error(
       "QoS MISMATCH on {}: a writer does not offer the {} policy this reader requests; no data "
       "flows between them ({} incompatible writer(s) so far)",

@@ -285,6 +285,16 @@ void release_participant_id(int lock_fd) {
   }
 }
 
+namespace {
+std::string host_name() {
+  if (const char* env = std::getenv(kHostEnv); env != nullptr && *env != '\0') {
+    return env;
+  }
+  char buf[256] = {};
+  return gethostname(buf, sizeof buf - 1) == 0 ? std::string(buf) : std::string("unknown");
+}
+}  // namespace
+
 Participant::Participant(const ParticipantOptions& options)
     : name_(options.name),
       profile_(options.profile.empty() ? default_profile() : options.profile),
@@ -331,7 +341,12 @@ Participant::Participant(const ParticipantOptions& options)
   } else {
     participant_id_ = qos.wire_protocol().participant_id;
   }
-  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_), qos);
+  // Who this is, for the other ends' QoS MISMATCH lines (peer_directory.hpp).
+  qos.properties().properties().emplace_back("coop.pid", std::to_string(getpid()), true);
+  qos.properties().properties().emplace_back("coop.host", host_name(), true);
+  peers_ = std::make_unique<PeerDirectory>(name_.empty() ? std::string("unnamed") : name_);
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_), qos,
+                                             peers_.get(), fdds::StatusMask::none());
   if (participant_ == nullptr) {
     release_id();
     throw DdsError("cannot create a participant on domain " + std::to_string(domain_) +

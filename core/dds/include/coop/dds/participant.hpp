@@ -17,6 +17,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include "coop/dds/peer_directory.hpp"
 #include "coop/dds/topics.hpp"
 #include "coop/runtime/qos_settings.hpp"
 
@@ -43,6 +44,9 @@ inline constexpr const char* kHostsProfile = "coop_hosts";
 /// Fast DDS's ROS_DISCOVERY_SERVER; an empty entry skips an id) and this host's IPv4 address.
 inline constexpr const char* kDiscoveryServersEnv = "COOP_DISCOVERY_SERVERS";
 inline constexpr const char* kInterfaceEnv = "COOP_INTERFACE";
+/// The host name a participant announces (property `coop.host`, named in QoS MISMATCH lines):
+/// `coopctl host --name H` sets it for the processes it starts; default: gethostname().
+inline constexpr const char* kHostEnv = "COOP_HOST";
 /// Default port of a discovery server (`fastdds discovery`'s).
 inline constexpr int kDefaultDiscoveryPort = 11811;
 
@@ -124,6 +128,10 @@ class Participant {
   }
 
   eprosima::fastdds::dds::DomainParticipant* raw() { return participant_; }
+  /// The other participants and their endpoints, as discovery reports them; logs a QoS or type
+  /// mismatch naming both ends (peer_directory.hpp). It is this participant's listener: hand
+  /// other discovery listeners to peers().forward_to() rather than replacing it.
+  PeerDirectory& peers() { return *peers_; }
   eprosima::fastdds::dds::Publisher* publisher() { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() { return subscriber_; }
   const std::string& name() const { return name_; }
@@ -162,6 +170,7 @@ class Participant {
   int id_lock_fd_ = -1;
   std::string endpoint_suffix_;
   std::optional<runtime::QosSettings> qos_settings_;
+  std::unique_ptr<PeerDirectory> peers_;  // outlives participant_, which calls it
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -74,6 +74,9 @@ class ReaderListenerBase : public eprosima::fastdds::dds::DataReaderListener {
 
   std::function<void(const LivelinessEvent&)> on_liveliness;
   std::function<void(eprosima::fastdds::dds::DataReader*)> on_data;
+  /// The participant's peer directory, which names both ends of a mismatch (set by
+  /// create_reader; nullptr: the generic line only).
+  PeerDirectory* peers = nullptr;
 
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
     if (on_data) {
@@ -126,6 +129,7 @@ class Reader {
   }
   ~Reader() {
     reader_->set_listener(nullptr);
+    participant_.peers().remove_local(endpoint_key(reader_->guid()));
     participant_.subscriber()->delete_datareader(reader_);
   }
   Reader(const Reader&) = delete;

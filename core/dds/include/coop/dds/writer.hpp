@@ -48,6 +48,10 @@ class WriterListener : public eprosima::fastdds::dds::DataWriterListener {
   std::uint64_t incompatible() const { return incompatible_.load(); }
   std::uint64_t deadline_missed() const { return deadline_missed_.load(); }
 
+  /// The participant's peer directory, which names both ends of a mismatch (set by
+  /// create_writer; nullptr: the generic line only).
+  PeerDirectory* peers = nullptr;
+
  private:
   std::string topic_;
   std::atomic<int> matched_{0};
@@ -75,7 +79,11 @@ class Writer {
     writer_ =
         detail::create_writer(participant, participant.topic(def), info_, options, &listener_);
   }
-  ~Writer() { participant_.publisher()->delete_datawriter(writer_); }
+  ~Writer() {
+    writer_->set_listener(nullptr);
+    participant_.peers().remove_local(endpoint_key(writer_->guid()));
+    participant_.publisher()->delete_datawriter(writer_);
+  }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
