@@ -275,6 +275,7 @@ struct LiveStatus {
   std::string controller;
   std::uint32_t flags = 0;
   std::map<std::string, std::pair<std::string, std::int64_t>> agents;  // name -> state, wall ns
+  std::map<std::string, std::uint32_t> mismatches;  // name -> QoS/type mismatches reported
 };
 
 int report(const std::string& target);
@@ -436,8 +437,22 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
       *participant, coop::dds::topics::kAgentStatus,
       [&](const coop::AgentStatus& a, const eprosima::fastdds::dds::SampleInfo&) {
         std::lock_guard<std::mutex> lock(live.mutex);
-        live.agents[a.agent().to_string()] = {std::to_string(static_cast<int>(a.state())),
-                                              a.header().wall_time_ns()};
+        const std::string name = a.agent().to_string();
+        live.agents[name] = {std::to_string(static_cast<int>(a.state())),
+                             a.header().wall_time_ns()};
+        // A mismatch inside the team is said here too, once per new count: the agent's own log
+        // has the line that names both ends.
+        std::uint32_t& seen = live.mismatches[name];
+        if (a.qos_mismatches() > seen) {
+          seen = a.qos_mismatches();
+          const bool ours = std::any_of(plan.begin(), plan.end(),
+                                        [&](const ProcessSpec& p) { return p.name == name; });
+          spdlog::error(
+              "{} reports {} QoS/type mismatch(es): no data flows between those endpoints (the "
+              "MISMATCH lines of its log{} name both ends)",
+              name, seen,
+              ours ? ", " + name + ".log in the run's logs/," : " (not of this launch)");
+        }
       });
 
   // Team events (coop/events, recorded with the run) and fault requests from `coopctl kill`.

@@ -77,6 +77,7 @@ int main(int argc, char** argv) {
           sample.overruns = s.loop_overruns();
           sample.catch_ups = s.loop_catch_ups();
           sample.rejected = s.rejected_inputs();
+          sample.qos_mismatches = s.qos_mismatches();
           sample.stale = s.stale_events();
           std::lock_guard<std::mutex> lock(mutex);
           writer_names[handle_key(info.publication_handle)] = sample.agent;

@@ -17,6 +17,7 @@ bool TeamMonitor::on_status(const StatusSample& s) {
   v.overruns = s.overruns;
   v.catch_ups = s.catch_ups;
   v.rejected = s.rejected;
+  v.qos_mismatches = s.qos_mismatches;
   v.stale = s.stale;
   ++v.samples_in_window;
   v.stats.add(s.seq, s.sent_ns, s.received_ns);
@@ -55,6 +56,9 @@ std::vector<std::string> TeamMonitor::report(double interval_s) {
           static_cast<unsigned long long>(v.overruns), static_cast<unsigned long long>(v.catch_ups),
           static_cast<unsigned long long>(v.rejected), static_cast<unsigned long long>(v.stale));
       text += counters;
+    }
+    if (v.qos_mismatches > 0) {
+      text += "  QoS MISMATCH x" + std::to_string(v.qos_mismatches) + " (its log names both ends)";
     }
     lines.emplace_back(text);
     v.samples_in_window = 0;

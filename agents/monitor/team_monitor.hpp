@@ -25,6 +25,7 @@ struct StatusSample {
   std::uint64_t catch_ups = 0;
   std::uint64_t rejected = 0;
   std::uint64_t stale = 0;
+  std::uint64_t qos_mismatches = 0;
 };
 
 struct AgentView {
@@ -38,6 +39,7 @@ struct AgentView {
   std::uint64_t catch_ups = 0;
   std::uint64_t rejected = 0;
   std::uint64_t stale = 0;
+  std::uint64_t qos_mismatches = 0;
 };
 
 class TeamMonitor {

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -16,6 +17,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include "coop/dds/agent.hpp"
 #include "coop/dds/participant.hpp"
 #include "coop/dds/reader.hpp"
 #include "coop/dds/topics.hpp"
@@ -380,6 +382,36 @@ TEST(QosSettingsDds, AMismatchNamesBothEndsAndThePolicyOnceWhicheverComesFirst) 
     EXPECT_EQ(b->peers().mismatches(), 0u);
     EXPECT_TRUE(log.with({"named_ok_"}).empty());
   }
+}
+
+// The count is on coop/status too (qos_mismatches), where coopctl launch and coop_monitor say it.
+TEST(QosSettingsDds, AnAgentsStatusCountsItsMismatches) {
+  const auto agent_p = make("mismatched_agent", "lease_ms=500");
+  const auto other = make("status_watcher", "");
+  runtime::StopFlag stop;
+  CommonOptions options;
+  options.domain = agent_p->domain();
+  options.status_rate_hz = 20.0;
+  AgentContext ctx("mismatched_agent", "ugv", *agent_p, stop, options);
+  std::mutex mutex;
+  std::uint32_t reported = 0;
+  Reader<AgentStatus> status(*other, topics::kAgentStatus,
+                             [&](const AgentStatus& s, const fdds::SampleInfo&) {
+                               if (s.agent().to_string() == "mismatched_agent") {
+                                 std::lock_guard<std::mutex> lock(mutex);
+                                 reported = s.qos_mismatches();
+                               }
+                             });
+  const auto seen = [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return reported;
+  };
+  ASSERT_TRUE(eventually([&] { return status.matched() >= 1; }));
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(seen(), 0u) << "nothing incompatible yet";
+  Writer<ObstacleAvoidance> writer(*agent_p, topics::kObstacleAvoidance);  // lease 500 ms
+  Reader<ObstacleAvoidance> reader(*other, topics::kObstacleAvoidance);    // requests 250 ms
+  EXPECT_TRUE(eventually([&] { return seen() == 1u; }));
 }
 
 // Same topic, another type (a stale build, a hand-written tool): Fast DDS never matches them and

@@ -126,6 +126,7 @@ void AgentContext::publish_status() {
   s.readers(matches_.readers);
   s.matched_readers(matches_.matched_readers);
   s.matched_writers(matches_.matched_writers);
+  s.qos_mismatches(static_cast<std::uint32_t>(participant_.peers().mismatches()));
   published_matches_ = matches_;
   status_writer_.write(s);
   last_publish_ns_.store(now);

@@ -57,6 +57,18 @@ TEST(TeamMonitor, ReportShowsTheAgentsCountersWhenAnyIsSet) {
       << m.report(1.0)[0];
 }
 
+TEST(TeamMonitor, ReportFlagsAnAgentsQosMismatches) {
+  TeamMonitor m("monitor");
+  m.on_status(sample("ugv_3", 1));
+  EXPECT_EQ(m.report(1.0)[0].find("MISMATCH"), std::string::npos) << "none: not shown";
+  StatusSample s = sample("ugv_3", 2);
+  s.qos_mismatches = 2;
+  m.on_status(s);
+  EXPECT_NE(m.report(1.0)[0].find("QoS MISMATCH x2 (its log names both ends)"), std::string::npos)
+      << m.report(1.0)[0];
+  EXPECT_EQ(m.report(1.0)[0].find("overruns"), std::string::npos) << "its other counters are 0";
+}
+
 TEST(TeamMonitor, LivelinessLossShownUntilTheAgentSpeaksAgain) {
   TeamMonitor m("monitor");
   m.on_status(sample("hb", 1));
