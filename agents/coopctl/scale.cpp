@@ -66,26 +66,12 @@ struct ScaleOptions {
 // Discovery through a Fast DDS discovery server: one server on 127.0.0.1 (started here), every
 // participant of the team a client of it (local_discovery_server.hpp).
 
-double seconds(const eprosima::fastrtps::Duration_t& d) {
-  if (d == eprosima::fastrtps::c_TimeInfinite) {
-    return -1.0;
-  }
-  return static_cast<double>(d.seconds) + static_cast<double>(d.nanosec) * 1e-9;
-}
-
-template <class Guid>
-std::string text_of(const Guid& g) {
-  std::ostringstream s;
-  s << g;
-  return s.str();
-}
-
 /// Every endpoint and participant of the domain, as builtin discovery reports them.
 class Graph : public fdds::DomainParticipantListener {
  public:
   void on_participant_discovery(fdds::DomainParticipant*,
                                 rtps::ParticipantDiscoveryInfo&& info) override {
-    const std::string prefix = text_of(info.info.m_guid.guidPrefix);
+    const std::string prefix = dds::participant_key(info.info.m_guid.guidPrefix);
     std::lock_guard<std::mutex> lock(mutex_);
     if (info.status == rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT ||
         info.status == rtps::ParticipantDiscoveryInfo::CHANGED_QOS_PARTICIPANT) {
@@ -134,7 +120,7 @@ class Graph : public fdds::DomainParticipantListener {
  private:
   template <class ProxyData>
   void update(const ProxyData& d, bool writer, bool removed) {
-    const std::string guid = text_of(d.guid());
+    const std::string guid = dds::endpoint_key(d.guid());
     std::lock_guard<std::mutex> lock(mutex_);
     if (removed) {
       endpoints_.erase(guid);
@@ -142,16 +128,11 @@ class Graph : public fdds::DomainParticipantListener {
     }
     scale::Endpoint e;
     e.guid = guid;
-    e.participant = text_of(d.guid().guidPrefix);
+    e.participant = dds::participant_key(d.guid().guidPrefix);
     e.topic = d.topicName().to_string();
     e.type = d.typeName().to_string();
     e.writer = writer;
-    e.qos.reliable = d.m_qos.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS;
-    e.qos.durability = static_cast<int>(d.m_qos.m_durability.kind);
-    e.qos.exclusive = d.m_qos.m_ownership.kind == fdds::EXCLUSIVE_OWNERSHIP_QOS;
-    e.qos.liveliness = static_cast<int>(d.m_qos.m_liveliness.kind);
-    e.qos.lease_s = seconds(d.m_qos.m_liveliness.lease_duration);
-    e.qos.deadline_s = seconds(d.m_qos.m_deadline.period);
+    e.qos = dds::matching_qos(d.m_qos);
     endpoints_[guid] = std::move(e);
   }
 
@@ -165,17 +146,12 @@ scale::Endpoint local_endpoint(fdds::DataReader& reader, dds::Participant& parti
                                const std::string& topic, const std::string& type) {
   const fdds::DataReaderQos q = reader.get_qos();
   scale::Endpoint e;
-  e.guid = text_of(reader.guid());
-  e.participant = text_of(participant.raw()->guid().guidPrefix);
+  e.guid = dds::endpoint_key(reader.guid());
+  e.participant = dds::participant_key(participant.raw()->guid().guidPrefix);
   e.topic = topic;
   e.type = type;
   e.writer = false;
-  e.qos.reliable = q.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS;
-  e.qos.durability = static_cast<int>(q.durability().kind);
-  e.qos.exclusive = q.ownership().kind == fdds::EXCLUSIVE_OWNERSHIP_QOS;
-  e.qos.liveliness = static_cast<int>(q.liveliness().kind);
-  e.qos.lease_s = seconds(q.liveliness().lease_duration);
-  e.qos.deadline_s = seconds(q.deadline().period);
+  e.qos = dds::matching_qos(q);
   return e;
 }
 

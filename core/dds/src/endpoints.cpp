@@ -42,10 +42,6 @@ eprosima::fastrtps::Duration_t to_duration(double seconds) {
                        : eprosima::fastrtps::c_TimeInfinite;
 }
 
-double seconds_of(const eprosima::fastrtps::Duration_t& d) {
-  return d == eprosima::fastrtps::c_TimeInfinite ? -1.0 : static_cast<double>(d.to_ns()) * 1e-9;
-}
-
 /// One of our endpoints as the peer directory keeps it.
 template <class Qos>
 EndpointRecord local_record(std::string topic, std::string type, const Qos& qos, bool writer,
@@ -54,12 +50,7 @@ EndpointRecord local_record(std::string topic, std::string type, const Qos& qos,
   e.topic = std::move(topic);
   e.type = std::move(type);
   e.writer = writer;
-  e.qos.reliable = qos.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS;
-  e.qos.durability = static_cast<int>(qos.durability().kind);
-  e.qos.exclusive = qos.ownership().kind == fdds::EXCLUSIVE_OWNERSHIP_QOS;
-  e.qos.liveliness = static_cast<int>(qos.liveliness().kind);
-  e.qos.lease_s = seconds_of(qos.liveliness().lease_duration);
-  e.qos.deadline_s = seconds_of(qos.deadline().period);
+  e.qos = matching_qos(qos);
   e.participant = participant_key(participant);
   return e;
 }

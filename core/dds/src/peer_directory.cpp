@@ -26,9 +26,22 @@ double seconds(const eprosima::fastrtps::Duration_t& d) {
   return static_cast<double>(d.seconds) + static_cast<double>(d.nanosec) * 1e-9;
 }
 
-/// The matching QoS of a remote endpoint (WriterQos / ReaderQos of its proxy data).
+/// DataWriterQos / DataReaderQos (accessors).
+template <class Qos>
+runtime::EndpointQos matching_of(const Qos& q) {
+  runtime::EndpointQos e;
+  e.reliable = q.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS;
+  e.durability = static_cast<int>(q.durability().kind);
+  e.exclusive = q.ownership().kind == fdds::EXCLUSIVE_OWNERSHIP_QOS;
+  e.liveliness = static_cast<int>(q.liveliness().kind);
+  e.lease_s = seconds(q.liveliness().lease_duration);
+  e.deadline_s = seconds(q.deadline().period);
+  return e;
+}
+
+/// WriterQos / ReaderQos of discovered endpoints (members).
 template <class ProxyQos>
-runtime::EndpointQos qos_of_proxy(const ProxyQos& q) {
+runtime::EndpointQos matching_of_proxy(const ProxyQos& q) {
   runtime::EndpointQos e;
   e.reliable = q.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS;
   e.durability = static_cast<int>(q.m_durability.kind);
@@ -45,7 +58,7 @@ EndpointRecord record_of(const ProxyData& d, bool writer) {
   e.topic = d.topicName().to_string();
   e.type = d.typeName().to_string();
   e.writer = writer;
-  e.qos = qos_of_proxy(d.m_qos);
+  e.qos = matching_of_proxy(d.m_qos);
   e.participant = text_of(d.guid().guidPrefix);
   return e;
 }
@@ -55,6 +68,15 @@ EndpointRecord record_of(const ProxyData& d, bool writer) {
 std::string endpoint_key(const rtps::GUID_t& guid) { return text_of(guid); }
 
 std::string participant_key(const rtps::GuidPrefix_t& prefix) { return text_of(prefix); }
+
+runtime::EndpointQos matching_qos(const fdds::DataWriterQos& q) { return matching_of(q); }
+runtime::EndpointQos matching_qos(const fdds::DataReaderQos& q) { return matching_of(q); }
+runtime::EndpointQos matching_qos(const eprosima::fastrtps::WriterQos& q) {
+  return matching_of_proxy(q);
+}
+runtime::EndpointQos matching_qos(const eprosima::fastrtps::ReaderQos& q) {
+  return matching_of_proxy(q);
+}
 
 void PeerDirectory::on_participant_discovery(fdds::DomainParticipant* p,
                                              rtps::ParticipantDiscoveryInfo&& info) {

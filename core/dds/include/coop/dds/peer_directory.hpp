@@ -21,7 +21,11 @@
 #include <utility>
 
 #include <fastdds/rtps/common/Guid.h>
+#include <fastrtps/qos/ReaderQos.h>
+#include <fastrtps/qos/WriterQos.h>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
 #include "coop/runtime/qos_match.hpp"
 
@@ -40,6 +44,12 @@ struct EndpointRecord {
 std::string endpoint_key(const eprosima::fastrtps::rtps::GUID_t& guid);
 /// The key of a participant: its GUID prefix as Fast DDS prints it.
 std::string participant_key(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix);
+
+/// The policies that decide a match, of a local endpoint's QoS or of a discovered one's.
+runtime::EndpointQos matching_qos(const eprosima::fastdds::dds::DataWriterQos& q);
+runtime::EndpointQos matching_qos(const eprosima::fastdds::dds::DataReaderQos& q);
+runtime::EndpointQos matching_qos(const eprosima::fastrtps::WriterQos& q);
+runtime::EndpointQos matching_qos(const eprosima::fastrtps::ReaderQos& q);
 
 class PeerDirectory : public eprosima::fastdds::dds::DomainParticipantListener {
  public:
