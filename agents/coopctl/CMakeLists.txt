@@ -22,6 +22,13 @@ coop_project_target(coopctl)
 # `coopctl latency` and `coopctl bench` (issue 9): the statistics (percentiles, sequence gaps,
 # jitter, ddsperf parsing, the tables and JSON) are DDS-free and unit-tested; the MCAP, live and
 # ping-pong parts are linked into coopctl.
+# `coopctl topic info`'s graph of discovered endpoints: DDS-free, unit-tested.
+add_library(coop_coopctl_graph STATIC topic_graph.cpp)
+target_include_directories(coop_coopctl_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(coop_coopctl_graph PUBLIC coop_runtime)
+coop_project_target(coop_coopctl_graph)
+target_link_libraries(coopctl PRIVATE coop_coopctl_graph)
+
 add_library(coop_coopctl_latency_stats STATIC latency_stats.cpp bench_stats.cpp)
 target_include_directories(coop_coopctl_latency_stats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 coop_project_target(coop_coopctl_latency_stats)

@@ -67,6 +67,8 @@ int usage(int code) {
       "  topic list                  every topic: name, type, QoS profile, rate\n"
       "  topic echo TOPIC [options]  print a running team's samples, field by field\n"
       "  topic hz TOPIC [options]    rate, gaps and losses of a topic (per robot if keyed)\n"
+      "  topic info [TOPIC]          who writes and reads it (discovery), their QoS, the pairs\n"
+      "                              that cannot match (exit 4 if any)\n"
       "  mission [show] [changes]    show / change the mission live (--scheme 2a ...)\n"
       "  report RUN_DIR|FILE.mcap    summary.json + PNG plots (into RUN_DIR/report)\n"
       "  latency RUN_DIR|FILE.mcap | --live [--domain D] [--duration S] [--json FILE]\n"
@@ -128,9 +130,14 @@ int topic_tool(const std::string& which, int argc, char** argv) {
   parser.add("profile", "participant profile", &o.profile);
   int robot = -1;
   parser.add("robot", "keyed topics: only this robot id", &robot);
-  parser.add("duration", "stop after this many s (default: Ctrl-C)", &o.duration_s);
+  parser.add("duration",
+             which == "info" ? "listen to discovery this long, s (default 2)"
+                             : "stop after this many s (default: Ctrl-C)",
+             &o.duration_s);
   unsigned count = 0;
-  if (which == "echo") {
+  if (which == "info") {
+    // TOPIC optional: every topic.
+  } else if (which == "echo") {
     parser.add("count", "stop after this many samples", &count);
     parser.add_flag("csv", "one CSV row per sample", &o.csv);
   } else {
@@ -138,6 +145,10 @@ int topic_tool(const std::string& which, int argc, char** argv) {
   }
   if (const auto rc = parser.parse_or_exit(argc, argv, "coopctl topic " + which)) {
     return *rc;
+  }
+  if (which == "info" && parser.positional().size() <= 1) {
+    return coop::coopctl::topic_info(
+        parser.positional().empty() ? std::string() : parser.positional()[0], o);
   }
   if (parser.positional().size() != 1) {
     std::fprintf(stderr, "coopctl topic %s: exactly one TOPIC expected\n", which.c_str());
@@ -798,7 +809,8 @@ int main(int argc, char** argv) {
     if (argc >= 3 && std::string(argv[2]) == "list") {
       return topic_list();
     }
-    if (argc >= 3 && (std::string(argv[2]) == "echo" || std::string(argv[2]) == "hz")) {
+    if (argc >= 3 && (std::string(argv[2]) == "echo" || std::string(argv[2]) == "hz" ||
+                      std::string(argv[2]) == "info")) {
       return topic_tool(argv[2], argc - 2, argv + 2);
     }
     return usage(2);

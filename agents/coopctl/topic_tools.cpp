@@ -20,6 +20,7 @@
 #include "coop/mcap/omgidl.hpp"
 #include "coop/runtime/clock.hpp"
 #include "coop/runtime/stop.hpp"
+#include "topic_graph.hpp"
 
 namespace coop {
 const std::map<std::string, std::string>& idl_text();  // embedded by coop_add_idl_library
@@ -348,6 +349,52 @@ int topic_hz(const std::string& topic, const TopicToolOptions& o) {
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "coopctl topic hz %s: %s\n", topic.c_str(), e.what());
+    return 1;
+  }
+}
+
+int topic_info(const std::string& topic, const TopicToolOptions& o) {
+  dds::route_fastdds_log_to_spdlog();
+  try {
+    runtime::StopFlag stop;
+    runtime::SignalStopper stopper(stop);
+    // A participant with no endpoints: discovery still reports every other one's. With a
+    // discovery server (profile coop_hosts) it is a super client, which the server tells of
+    // every endpoint, not only of those matching its own (it has none).
+    dds::ParticipantOptions po{o.domain, o.profile, "", "coopctl_info"};
+    po.discovery_super_client = true;
+    dds::Participant participant(po);
+    const double wait_s = o.duration_s > 0.0 ? o.duration_s : 2.0;
+    stop.wait_until(std::chrono::steady_clock::now() +
+                    std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                        std::chrono::duration<double>(wait_s)));
+    const dds::DirectorySnapshot snap = participant.peers().snapshot();
+    std::vector<GraphEndpoint> endpoints;
+    for (const auto& [guid, e] : snap.remote) {
+      const auto who = snap.participants.find(e.participant);
+      endpoints.push_back(GraphEndpoint{e.topic, e.type, e.writer,
+                                        who == snap.participants.end()
+                                            ? "an unnamed participant (" + e.participant + ")"
+                                            : dds::describe_peer(who->second),
+                                        e.qos});
+    }
+    const TopicGraph g = topic_graph(std::move(endpoints), topic);
+    for (const std::string& line : g.lines) {
+      std::printf("%s\n", line.c_str());
+    }
+    std::printf(
+        "%zu topic(s), %zu endpoint(s), %zu mismatch(es), domain %d, after %.1f s of "
+        "discovery\n",
+        g.topics, g.endpoints, g.mismatches, o.domain, wait_s);
+    if (g.endpoints == 0) {
+      std::fprintf(stderr,
+                   "coopctl topic info: no endpoint%s%s on domain %d (is a team running?)\n",
+                   topic.empty() ? "" : " of ", topic.c_str(), o.domain);
+      return 1;
+    }
+    return g.mismatches > 0 ? 4 : 0;
+  } catch (const std::exception& e) {
+    spdlog::error("coopctl topic info: {}", e.what());
     return 1;
   }
 }

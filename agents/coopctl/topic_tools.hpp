@@ -54,5 +54,9 @@ int topic_echo(const std::string& topic, const TopicToolOptions& options);
 /// Prints, every window, the arrival rate, gap statistics and sequence gaps (per robot for
 /// keyed topics). Returns the exit code.
 int topic_hz(const std::string& topic, const TopicToolOptions& options);
+/// Listens to discovery for `options.duration_s` (default 2 s) and prints every writer and
+/// reader of `topic` (empty: of every topic), who it is, its matching QoS, and each pair that
+/// cannot match (topic_graph.hpp). Exit 0; 4 when a mismatch is shown; 1 when nothing was found.
+int topic_info(const std::string& topic, const TopicToolOptions& options);
 
 }  // namespace coop::coopctl

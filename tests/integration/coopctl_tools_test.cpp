@@ -115,6 +115,28 @@ TEST(CoopctlTools, EchoHzMissionAndExportAgainstALiveTeam) {
   }
   EXPECT_NE(text.find("from sim"), std::string::npos) << text;
 
+  // info: who writes and reads v_oa, as discovery reports them. The controller watches the
+  // presence lease, the recorder and the weighting gain read without liveliness; all match.
+  std::tie(rc, text) = run({"topic", "info", "coop/ugv/oa", "--domain", d, "--duration", "1.5"});
+  EXPECT_EQ(rc, 0) << text;
+  EXPECT_NE(text.find("coop/ugv/oa (coop::ObstacleAvoidance): 4 writer(s), 3 reader(s)"),
+            std::string::npos)
+      << text;
+  for (int id = 1; id <= 4; ++id) {
+    EXPECT_TRUE(std::regex_search(
+        text, std::regex("writer 'ugv_" + std::to_string(id) +
+                         "' \\(pid [0-9]+ on host [^)]+\\): best effort, volatile, shared, "
+                         "liveliness manual by topic 250 ms")))
+        << text;
+  }
+  EXPECT_TRUE(std::regex_search(
+      text, std::regex("reader 'controller' [^:]*: [^\\n]*liveliness manual by topic 250 ms")))
+      << text;
+  EXPECT_TRUE(
+      std::regex_search(text, std::regex("reader 'recorder' [^:]*: [^\\n]*liveliness automatic")))
+      << text;
+  EXPECT_NE(text.find("0 mismatch(es)"), std::string::npos) << text;
+
   // A bad mission is refused before anything is sent.
   std::tie(rc, text) = run({"mission", "--domain", d, "--k-p", "-1"});
   EXPECT_EQ(rc, 2) << text;

@@ -85,7 +85,7 @@ void PeerDirectory::on_participant_discovery(fdds::DomainParticipant* p,
     std::lock_guard<std::mutex> lock(mutex_);
     if (info.status == rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT ||
         info.status == rtps::ParticipantDiscoveryInfo::CHANGED_QOS_PARTICIPANT) {
-      Peer peer;
+      PeerInfo peer;
       peer.name = info.info.m_participantName.to_string();
       for (auto it = info.info.m_properties.begin(); it != info.info.m_properties.end(); ++it) {
         if (it->first() == "coop.pid") {
@@ -178,13 +178,8 @@ void PeerDirectory::forward_to(fdds::DomainParticipantListener* listener) {
   forward_ = listener;
 }
 
-std::string PeerDirectory::describe_remote_locked(const std::string& prefix) const {
-  const auto it = peers_.find(prefix);
-  if (it == peers_.end()) {
-    return "of an unnamed participant (" + prefix + ")";
-  }
-  const Peer& p = it->second;
-  std::string out = "of '" + (p.name.empty() ? std::string("unnamed") : p.name) + "'";
+std::string describe_peer(const PeerInfo& p) {
+  std::string out = "'" + (p.name.empty() ? std::string("unnamed") : p.name) + "'";
   if (!p.pid.empty() || !p.host.empty()) {
     out += " (";
     if (!p.pid.empty()) {
@@ -196,6 +191,19 @@ std::string PeerDirectory::describe_remote_locked(const std::string& prefix) con
     out += ")";
   }
   return out;
+}
+
+DirectorySnapshot PeerDirectory::snapshot() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return DirectorySnapshot{peers_, remote_};
+}
+
+std::string PeerDirectory::describe_remote_locked(const std::string& prefix) const {
+  const auto it = peers_.find(prefix);
+  if (it == peers_.end()) {
+    return "of an unnamed participant (" + prefix + ")";
+  }
+  return "of " + describe_peer(it->second);
 }
 
 void PeerDirectory::check_locked(const std::string& local_guid, const EndpointRecord& local,

@@ -78,6 +78,18 @@ std::vector<std::string> qos_conflicts(const EndpointQos& w, const EndpointQos& 
   return out;
 }
 
+std::string describe(const EndpointQos& q) {
+  std::string out = q.reliable ? "reliable" : "best effort";
+  out += std::string(", ") + durability_name(q.durability);
+  out += q.exclusive ? ", exclusive" : ", shared";
+  out += std::string(", liveliness ") + liveliness_name(q.liveliness);
+  if (q.lease_s >= 0.0) {
+    out += " " + period_text(q.lease_s);
+  }
+  out += q.deadline_s >= 0.0 ? ", deadline " + period_text(q.deadline_s) : ", no deadline";
+  return out;
+}
+
 bool compatible(const EndpointQos& writer, const EndpointQos& reader) {
   return qos_conflicts(writer, reader).empty();
 }

@@ -71,6 +71,18 @@ TEST(QosMatch, ALongerLeaseOrDeadlineThanRequestedFails) {
   EXPECT_FALSE(compatible(exclusive, EndpointQos{}));
 }
 
+TEST(QosMatch, DescribeSaysEveryMatchingPolicy) {
+  EXPECT_EQ(describe(presence()),
+            "best effort, volatile, shared, liveliness manual by topic 250 ms, no deadline");
+  EndpointQos q;
+  q.reliable = true;
+  q.durability = 1;
+  q.exclusive = true;
+  q.deadline_s = 0.05;
+  EXPECT_EQ(describe(q),
+            "reliable, transient local, exclusive, liveliness automatic, deadline 50 ms");
+}
+
 TEST(QosMatch, PeriodText) {
   EXPECT_EQ(period_text(-1.0), "infinite");
   EXPECT_EQ(period_text(0.25), "250 ms");

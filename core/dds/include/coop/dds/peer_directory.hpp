@@ -51,6 +51,22 @@ runtime::EndpointQos matching_qos(const eprosima::fastdds::dds::DataReaderQos& q
 runtime::EndpointQos matching_qos(const eprosima::fastrtps::WriterQos& q);
 runtime::EndpointQos matching_qos(const eprosima::fastrtps::ReaderQos& q);
 
+/// Who a participant is, from its discovery data (name; pid and host when it is coop's).
+struct PeerInfo {
+  std::string name;
+  std::string pid;
+  std::string host;
+};
+
+/// "'ugv_3' (pid 4242 on host b)", as the mismatch lines and `coopctl topic info` name them.
+std::string describe_peer(const PeerInfo& p);
+
+/// Everything discovery has reported so far.
+struct DirectorySnapshot {
+  std::map<std::string, PeerInfo> participants;  ///< GUID prefix -> who
+  std::map<std::string, EndpointRecord> remote;  ///< endpoint GUID -> endpoint
+};
+
 class PeerDirectory : public eprosima::fastdds::dds::DomainParticipantListener {
  public:
   /// `own_name`: this participant's name, as the lines name it.
@@ -70,6 +86,8 @@ class PeerDirectory : public eprosima::fastdds::dds::DomainParticipantListener {
   void add_local(const std::string& guid, EndpointRecord e);
   void remove_local(const std::string& guid);
 
+  DirectorySnapshot snapshot() const;
+
   /// Incompatible pairs that involve local endpoint `guid` and were logged by name.
   std::size_t reported_for(const std::string& guid) const;
   /// Every incompatible pair (QoS or type) logged so far.
@@ -87,15 +105,9 @@ class PeerDirectory : public eprosima::fastdds::dds::DomainParticipantListener {
   std::string describe_remote_locked(const std::string& prefix) const;
   void update_remote(const std::string& guid, EndpointRecord e, bool removed);
 
-  struct Peer {
-    std::string name;
-    std::string pid;
-    std::string host;
-  };
-
   const std::string own_name_;
   mutable std::mutex mutex_;
-  std::map<std::string, Peer> peers_;                       ///< GUID prefix -> who
+  std::map<std::string, PeerInfo> peers_;                   ///< GUID prefix -> who
   std::map<std::string, EndpointRecord> remote_;            ///< endpoint GUID -> endpoint
   std::map<std::string, EndpointRecord> local_;             ///< endpoint GUID -> endpoint
   std::set<std::pair<std::string, std::string>> reported_;  ///< (local, remote) pairs logged

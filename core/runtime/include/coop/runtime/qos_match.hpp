@@ -34,4 +34,8 @@ bool compatible(const EndpointQos& writer, const EndpointQos& reader);
 /// A period for those phrases: "250 ms", "1.5 s", "infinite" (negative).
 std::string period_text(double seconds);
 
+/// The matching QoS in one phrase, e.g. "best effort, volatile, shared, liveliness manual by
+/// topic 250 ms, no deadline".
+std::string describe(const EndpointQos& q);
+
 }  // namespace coop::runtime
