@@ -102,8 +102,8 @@ void PeerDirectory::on_participant_discovery(fdds::DomainParticipant* p,
       }
     }
   }
-  if (forward_ != nullptr) {
-    forward_->on_participant_discovery(p, std::move(info));
+  if (auto* next = forward_.load()) {
+    next->on_participant_discovery(p, std::move(info));
   }
 }
 
@@ -111,8 +111,8 @@ void PeerDirectory::on_subscriber_discovery(fdds::DomainParticipant* p,
                                             rtps::ReaderDiscoveryInfo&& info) {
   update_remote(text_of(info.info.guid()), record_of(info.info, false),
                 info.status == rtps::ReaderDiscoveryInfo::REMOVED_READER);
-  if (forward_ != nullptr) {
-    forward_->on_subscriber_discovery(p, std::move(info));
+  if (auto* next = forward_.load()) {
+    next->on_subscriber_discovery(p, std::move(info));
   }
 }
 
@@ -120,8 +120,8 @@ void PeerDirectory::on_publisher_discovery(fdds::DomainParticipant* p,
                                            rtps::WriterDiscoveryInfo&& info) {
   update_remote(text_of(info.info.guid()), record_of(info.info, true),
                 info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER);
-  if (forward_ != nullptr) {
-    forward_->on_publisher_discovery(p, std::move(info));
+  if (auto* next = forward_.load()) {
+    next->on_publisher_discovery(p, std::move(info));
   }
 }
 
@@ -174,8 +174,7 @@ std::uint64_t PeerDirectory::mismatches() const {
 }
 
 void PeerDirectory::forward_to(fdds::DomainParticipantListener* listener) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  forward_ = listener;
+  forward_.store(listener);
 }
 
 std::string describe_peer(const PeerInfo& p) {

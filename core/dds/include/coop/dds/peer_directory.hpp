@@ -13,6 +13,7 @@
 /// "TYPE MISMATCH on <topic>: ...". Every Participant has one (Participant::peers()).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <map>
 #include <mutex>
@@ -112,7 +113,7 @@ class PeerDirectory : public eprosima::fastdds::dds::DomainParticipantListener {
   std::map<std::string, EndpointRecord> local_;             ///< endpoint GUID -> endpoint
   std::set<std::pair<std::string, std::string>> reported_;  ///< (local, remote) pairs logged
   std::uint64_t mismatches_ = 0;
-  eprosima::fastdds::dds::DomainParticipantListener* forward_ = nullptr;
+  std::atomic<eprosima::fastdds::dds::DomainParticipantListener*> forward_{nullptr};
 };
 
 }  // namespace coop::dds
