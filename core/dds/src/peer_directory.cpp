@@ -210,13 +210,6 @@ void PeerDirectory::check_locked(const std::string& local_guid, const EndpointRe
   if (local.writer == remote.writer || local.topic != remote.topic) {
     return;
   }
-  const bool same_participant = local.participant == remote.participant;
-  const std::string local_text =
-      std::string("this ") + (local.writer ? "writer" : "reader") + " ('" + own_name_ + "')";
-  const std::string remote_text =
-      std::string("the ") + (remote.writer ? "writer " : "reader ") +
-      (same_participant ? "of '" + own_name_ + "' (this participant too)"
-                        : describe_remote_locked(remote.participant));
   std::string what;
   const char* kind = "QoS";
   if (local.type != remote.type) {
@@ -229,13 +222,20 @@ void PeerDirectory::check_locked(const std::string& local_guid, const EndpointRe
       what += (what.empty() ? "" : "; ") + c;
     }
     if (what.empty()) {
-      return;
+      return;  // the common case: nothing to build or remember
     }
   }
-  if (!reported_.emplace(local_guid, remote_guid).second ||
-      reported_.count({remote_guid, local_guid}) != 0) {
-    return;  // said once (a local pair is checked from both of its ends)
+  // Said once: a local pair is checked from both of its ends.
+  if (reported_.count({remote_guid, local_guid}) != 0 ||
+      !reported_.emplace(local_guid, remote_guid).second) {
+    return;
   }
+  const std::string local_text =
+      std::string("this ") + (local.writer ? "writer" : "reader") + " ('" + own_name_ + "')";
+  const std::string remote_text =
+      std::string("the ") + (remote.writer ? "writer " : "reader ") +
+      (local.participant == remote.participant ? "of '" + own_name_ + "' (this participant too)"
+                                               : describe_remote_locked(remote.participant));
   ++mismatches_;
   spdlog::error("{} MISMATCH on {}: {} and {}: {}; no data flows between them", kind, local.topic,
                 local_text, remote_text, what);
