@@ -14,6 +14,8 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
+#include <mutex>
 #include <set>
 #include <thread>
 #include <vector>
@@ -232,6 +234,38 @@ TEST_F(DdsTopics, CallbackReaderDeliversOnArrival) {
     eventually([&] { return calls.load() > 0; }, 100ms);
   }
   EXPECT_GT(calls.load(), 0);
+}
+
+// The lockstep protocol's start: an agent run after another (--lockstep-after) may match that
+// agent's StepDone writer only after the first tick's StepDone was written. Under the transient
+// local `lockstep` profile it still gets it, and the last 8 of each agent, at the match.
+TEST_F(DdsTopics, AStepDoneWrittenBeforeAReaderMatchedStillReachesIt) {
+  Writer<StepDone> writer(participant_, topics::kStepDone);
+  for (const char* agent : {"commander", "localizer"}) {
+    for (std::uint64_t tick = 1; tick <= 10; ++tick) {
+      StepDone d;
+      d.agent(agent);
+      d.tick(tick);
+      ASSERT_TRUE(writer.write(d));
+    }
+  }
+  std::mutex mutex;
+  std::map<std::string, std::vector<std::uint64_t>> got;
+  Reader<StepDone> reader(participant_, topics::kStepDone,
+                          [&](const StepDone& d, const eprosima::fastdds::dds::SampleInfo&) {
+                            std::lock_guard<std::mutex> lock(mutex);
+                            got[d.agent().to_string()].push_back(d.tick());
+                          });
+  const std::vector<std::uint64_t> last_eight = {3, 4, 5, 6, 7, 8, 9, 10};
+  EXPECT_TRUE(eventually(
+      [&] {
+        std::lock_guard<std::mutex> lock(mutex);
+        return got["commander"].size() >= 8 && got["localizer"].size() >= 8;
+      },
+      5s));
+  std::lock_guard<std::mutex> lock(mutex);
+  EXPECT_EQ(got["commander"], last_eight);
+  EXPECT_EQ(got["localizer"], last_eight);
 }
 
 TEST_F(DdsTopics, IncompatibleQosIsDetectedNotSilent) {

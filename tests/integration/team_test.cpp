@@ -22,6 +22,7 @@
 #include "coop/dds/reader.hpp"
 #include "run_summary.pb.h"
 #include "support/process.hpp"
+#include "support/shm_stall.hpp"
 
 #ifndef COOP_SOURCE_DIR
 #error "COOP_SOURCE_DIR must be defined"
@@ -288,10 +289,32 @@ TEST(Team, TwoLockstepRunsOfTheWholeTeamWithOneSeedAreBitIdentical) {
   EXPECT_EQ(a.mean_uav_speed_m_s(), b.mean_uav_speed_m_s());
 }
 
-TEST(Team, KilledUgvLeavesTheTeamAndItsRestartRejoinsTheLockstepAndTheTask) {
+/// The lines of an agent's log that tell what happened to the team: its active set, the
+/// lockstep's members, warnings and errors.
+std::string notable_lines(const std::string& path) {
+  std::ifstream in(path);
+  std::string line, kept = path + ":\n";
+  while (std::getline(in, line)) {
+    if (line.find("active set") != std::string::npos ||
+        line.find("lockstep") != std::string::npos || line.find("[warning]") != std::string::npos ||
+        line.find("[error]") != std::string::npos) {
+      kept += line + "\n";
+    }
+  }
+  return kept;
+}
+
+/// What one kill-and-rejoin run came to.
+enum class KillRun { kDone, kShmStall };
+
+/// One run of the test below. A wait that fails after the Fast DDS shared-memory stall
+/// (support/shm_stall.hpp) returns kShmStall if `may_repeat`; any other miss is a failure.
+KillRun kill_ugv_4_and_restart_it(bool may_repeat) {
+  const ShmStallWatch watch;  // the observer's own port may be the stalled one
   const int domain = unique_domain();
   Observer obs(domain);
   const std::string out = "/tmp/coop-team-kill-" + std::to_string(getpid());
+  std::filesystem::remove_all(out);
   // A long scenario that this test ends itself (SIGINT) once the restarted UGV is back, so the
   // kill, the drop and the rejoin all fall inside the run however fast the machine is. The
   // restart waits 4 s: longer than the simulator's 2 s StepDone timeout, so the lockstep goes on
@@ -311,33 +334,61 @@ TEST(Team, KilledUgvLeavesTheTeamAndItsRestartRejoinsTheLockstepAndTheTask) {
     }
     return false;
   };
+  // A wait that failed: the stall explains it (the run is repeated), or the test fails.
+  const auto missed = [&](const char* what) {
+    const std::string stalled = logs_with_shm_stall(out + "/logs");
+    if (may_repeat && (!stalled.empty() || watch.seen() > 0)) {
+      std::printf("%s after the Fast DDS shared-memory mutex stall (logged by: %s); again\n", what,
+                  stalled.empty() ? "this test" : stalled.c_str());
+      ctl.signal(SIGINT);
+      ctl.wait(60s);
+      return KillRun::kShmStall;
+    }
+    ADD_FAILURE() << what << "\n"
+                  << ctl.stdout_text() << notable_lines(out + "/logs/controller.log")
+                  << notable_lines(out + "/logs/sim.log");
+    return KillRun::kDone;
+  };
   // Kill -9 UGV 4's agent once the task runs over the 4 UGVs.
-  ASSERT_TRUE(wait_for([](const Sample& x) { return x.active == 4 && x.t > 4.0; }, 120s))
-      << ctl.stdout_text();
+  if (!wait_for([](const Sample& x) { return x.active == 4 && x.t > 4.0; }, 120s)) {
+    return missed("the task never ran over 4 UGVs");
+  }
   const double kill_t = last().t;
   const pid_t victim = find_agent("ugv_4", domain);
-  ASSERT_GT(victim, 0) << "no ugv_4 process";
-  ASSERT_EQ(::kill(victim, SIGKILL), 0);
-  // The controller drops UGV 4 (its v_oa stopped); coopctl restarts the agent 1 s later; the
+  if (victim <= 0) {
+    ADD_FAILURE() << "no ugv_4 process";
+    return KillRun::kDone;
+  }
+  EXPECT_EQ(::kill(victim, SIGKILL), 0);
+  // The controller drops UGV 4 (its v_oa stopped); coopctl restarts the agent 4 s later; the
   // new process rejoins the lockstep and the controller takes it back.
-  ASSERT_TRUE(wait_for([](const Sample& x) { return x.active == 3; }, 60s))
-      << "UGV 4 never left the active set";
+  if (!wait_for([](const Sample& x) { return x.active == 3; }, 60s)) {
+    return missed("UGV 4 never left the active set");
+  }
   const double drop_t = last().t;
-  ASSERT_TRUE(wait_for([](const Sample& x) { return x.active == 4; }, 60s))
-      << "the restarted UGV 4 never rejoined";
+  if (!wait_for([](const Sample& x) { return x.active == 4; }, 60s)) {
+    return missed("the restarted UGV 4 never rejoined");
+  }
   const double rejoin_t = last().t;
   // Let the task settle again, then stop the run the way a user does.
   const bool settled =
       wait_for([&](const Sample& x) { return x.t > rejoin_t + 10.0 && x.e_p < 0.01; }, 90s);
   ctl.signal(SIGINT);
   const auto rc = ctl.wait(60s);
-  ASSERT_TRUE(rc.has_value()) << "coopctl did not stop on SIGINT";
+  if (!rc.has_value()) {
+    ADD_FAILURE() << "coopctl did not stop on SIGINT";
+    return KillRun::kDone;
+  }
   EXPECT_EQ(*rc, 0) << ctl.stdout_text() << ctl.stderr_text();
   const Sample end = last();
   std::printf(
       "UGV 4 killed at t = %.2f s, dropped at %.2f s, back at %.2f s; |e_p| %.3g at t = %.2f s "
       "with %zu UGVs\n",
       kill_t, drop_t, rejoin_t, end.e_p, end.t, end.active);
+  if (!settled && may_repeat && !logs_with_shm_stall(out + "/logs").empty()) {
+    std::printf("|e_p| did not settle after the Fast DDS shared-memory mutex stall; again\n");
+    return KillRun::kShmStall;
+  }
   EXPECT_TRUE(settled) << "|e_p| did not settle below 0.01 after the rejoin";
   EXPECT_LT(drop_t - kill_t, 3.0);
   EXPECT_EQ(end.active, 4u);
@@ -356,8 +407,19 @@ TEST(Team, KilledUgvLeavesTheTeamAndItsRestartRejoinsTheLockstepAndTheTask) {
        at = ulog.find("participant id ", at + 1)) {
     ids.push_back(ulog.substr(at + 15, ulog.find(',', at) - at - 15));
   }
-  ASSERT_EQ(ids.size(), 2u) << ulog;
-  EXPECT_NE(ids[0], ids[1]);
+  EXPECT_EQ(ids.size(), 2u) << ulog;
+  if (ids.size() == 2) {
+    EXPECT_NE(ids[0], ids[1]);
+  }
+  return KillRun::kDone;
+}
+
+TEST(Team, KilledUgvLeavesTheTeamAndItsRestartRejoinsTheLockstepAndTheTask) {
+  // A kill -9 inside a shared-memory push or pop stalls pushes into that port for a second or
+  // more, so that the lockstep crawls (README "Faults"). Such a run is repeated once.
+  if (kill_ugv_4_and_restart_it(true) == KillRun::kShmStall) {
+    kill_ugv_4_and_restart_it(false);
+  }
 }
 
 /// The task status of a realtime team (realtime QoS: best effort, which a reliable lockstep

@@ -34,9 +34,12 @@
               by SIGSTOP) is reported not alive ~250 ms later (on_liveliness_changed, with its
               publication handle). One writer may publish several instances (robot ids): the
               liveliness is the writer's, not the instance's.
-    lockstep  lockstep protocol: reliable, volatile, keep last 8 per agent, up to 128 agents
-              (coop/sim/step_done is keyed by agent; Fast DDS's default of 10 instances stalled
-              a lockstep team of more than 5 UGVs at start). Host topics: up to 64 hosts.
+    lockstep  lockstep protocol: reliable, transient local, keep last 8 per agent, up to 128
+              agents (coop/sim/step_done is keyed by agent; Fast DDS's default of 10 instances
+              stalled a lockstep team of more than 5 UGVs at start). Transient local: a reader
+              that matches a writer late (an agent run after another, under start-up load) still
+              gets the StepDone written before the match, instead of waiting for it until the
+              lockstep timeout. Host topics: up to 64 hosts.
     host_command  coopctl launch -> coopctl host (coop/host/command, keyed by host): reliable,
               transient local (a daemon that starts late gets the current command), keep last 1,
               MANUAL_BY_TOPIC liveliness 2 s asserted by the launcher: a daemon whose launcher
@@ -483,7 +486,7 @@
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
@@ -499,7 +502,7 @@
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
