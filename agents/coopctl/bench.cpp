@@ -444,13 +444,20 @@ class BarePing : public PingSide {
 class BareRelay {
  public:
   BareRelay(BareParticipant& p, const QosVariant& q, const Ends& ends)
-      : listener_([this](LaserScan& s) { writer_->write(&s); }) {
+      : participant_(p), listener_([this](LaserScan& s) { writer_->write(&s); }) {
     writer_ = p.writer(ends.out, q.profile);
     reader_ = p.reader(ends.in, q.profile, &listener_);
   }
-  ~BareRelay() { reader_->set_listener(nullptr); }
+  // set_listener(nullptr) does not wait for a callback already running: the reader is deleted
+  // (after which none runs) before the listener and the writer it writes through go.
+  ~BareRelay() {
+    reader_->set_listener(nullptr);
+    participant_.destroy(reader_);
+    participant_.destroy(writer_);
+  }
 
  private:
+  BareParticipant& participant_;
   TakeListener listener_;
   fdds::DataWriter* writer_ = nullptr;
   fdds::DataReader* reader_ = nullptr;

@@ -83,6 +83,8 @@ class StubTeam {
     std::lock_guard<std::mutex> lock(mutex_);
     return statuses_;
   }
+  /// Deadlines of coop/ugv/velocity_cmd this reader missed (on any robot's instance).
+  std::uint64_t command_deadline_misses() const { return commands_.deadline_missed(); }
 
  private:
   void loop() {
@@ -125,6 +127,12 @@ class StubTeam {
     }
   }
 
+  // What the readers' callbacks write: declared before them, so destroyed after them (a command
+  // still arriving while the stub team is destroyed must find it).
+  std::mutex mutex_;
+  std::vector<Arrival> arrivals_;
+  TaskStatus last_status_;
+  std::uint64_t statuses_ = 0;
   dds::Participant participant_;
   dds::Writer<SimClock> clock_;
   dds::Writer<RelativeEstimates> estimates_;
@@ -133,10 +141,6 @@ class StubTeam {
   dds::Writer<MissionSettings> mission_;
   dds::Reader<UgvVelocityCommand> commands_;
   dds::Reader<TaskStatus> status_;
-  std::mutex mutex_;
-  std::vector<Arrival> arrivals_;
-  TaskStatus last_status_;
-  std::uint64_t statuses_ = 0;
   std::atomic<bool> stop_{false};
   std::atomic<bool> gain_on_{true};
   std::atomic<bool> ugv4_alive_{true};
@@ -157,8 +161,11 @@ struct Failover {
   double takeover_ms = 0.0;       ///< last primary command to the first standby one
   double max_gap_ms = 0.0;        ///< largest gap between two commands from 1 s before the kill
   bool weaker_delivered = false;  ///< a standby command arrived while the primary drove
-  std::string output;             ///< both controllers' logs
-  bool shm_stall = false;         ///< a process logged the Fast DDS shared-memory mutex stall
+  /// The primary missed its command deadline while it drove (the machine was too loaded to
+  /// keep 100 Hz): DDS then hands the instance to the standby, so a standby command is right.
+  bool primary_missed_deadline = false;
+  std::string output;      ///< both controllers' logs
+  bool shm_stall = false;  ///< a process logged the Fast DDS shared-memory mutex stall
 };
 
 Failover kill_the_primary() {
@@ -177,12 +184,14 @@ Failover kill_the_primary() {
       },
       20s))
       << primary.stdout_text() << standby.stdout_text();
+  const std::uint64_t misses = team.command_deadline_misses();
   std::this_thread::sleep_for(500ms);
   for (const auto& a : team.arrivals()) {
     if (a.at > std::chrono::steady_clock::now() - 300ms && a.sender != "ctrl_primary") {
       f.weaker_delivered = true;
     }
   }
+  f.primary_missed_deadline = team.command_deadline_misses() != misses;
   const auto kill_at = std::chrono::steady_clock::now();
   primary.signal(SIGKILL);
   f.took_over = eventually(
@@ -222,8 +231,9 @@ Failover kill_the_primary() {
 TEST(ControllerProcess, StandbyTakesOverAfterKillNineWithinTheBound) {
   // Now and then the kill -9 lands while the primary holds a shared-memory port's mutex (about 1
   // run in 20 with the machine loaded): pushes into that port then wait 1 s (support/shm_stall).
-  // That stall is Fast DDS's, not the failover's, so such a run is repeated, at most twice; any
-  // other miss fails at once.
+  // That stall is Fast DDS's, not the failover's; so is a handover before the kill when the
+  // loaded machine made the primary miss its command deadline. Such a run is repeated, at most
+  // twice; any other miss fails at once.
   for (int attempt = 1;; ++attempt) {
     const Failover f = kill_the_primary();
     if (::testing::Test::HasFailure()) return;
@@ -236,7 +246,14 @@ TEST(ControllerProcess, StandbyTakesOverAfterKillNineWithinTheBound) {
       std::printf("attempt %d met the Fast DDS shared-memory mutex stall; again\n", attempt);
       continue;
     }
-    EXPECT_FALSE(f.weaker_delivered) << "the weaker writer must not be delivered";
+    if (f.weaker_delivered && f.primary_missed_deadline && attempt < 3) {
+      std::printf("attempt %d: the primary missed its command deadline before the kill; again\n",
+                  attempt);
+      continue;
+    }
+    EXPECT_FALSE(f.weaker_delivered)
+        << "the weaker writer must not be delivered"
+        << (f.primary_missed_deadline ? " (the primary missed its deadline in every attempt)" : "");
     ASSERT_TRUE(f.took_over) << "the standby never took over\n" << f.output;
     EXPECT_GT(f.takeover_ms, 0.0);
     EXPECT_LT(f.takeover_ms, 100.0) << "target: under 100 ms with 100 Hz commands\n" << f.output;

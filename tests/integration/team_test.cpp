@@ -99,14 +99,15 @@ class Observer {
     p->set_endpoint_profile_suffix("_lockstep");
     return p;
   }
-  std::unique_ptr<dds::Participant> participant_;
-  dds::Reader<TaskStatus> status_;
-  dds::Reader<GroundTruth> truth_;
+  // What the callbacks write, declared before the readers so that it outlives them.
   std::mutex mutex_;
   std::vector<Sample> samples_;
   bool contact_ = false;
   double min_clearance_ = 1e9;
   double last_truth_t_ = 0.0;
+  std::unique_ptr<dds::Participant> participant_;
+  dds::Reader<TaskStatus> status_;
+  dds::Reader<GroundTruth> truth_;
 };
 
 std::string scenario(const std::string& name) {

@@ -308,12 +308,17 @@ void ReaderListenerBase::on_requested_deadline_missed(
 void ReaderListenerBase::on_liveliness_changed(fdds::DataReader*,
                                                const fdds::LivelinessChangedStatus& s) {
   alive_.store(s.alive_count);
-  if (on_liveliness) {
+  std::function<void(const LivelinessEvent&)> fn;
+  {
+    std::lock_guard<std::mutex> lock(liveliness_mutex_);
+    fn = on_liveliness_;
+  }
+  if (fn) {
     if (s.alive_count_change > 0) {
-      on_liveliness({s.last_publication_handle, true});
+      fn({s.last_publication_handle, true});
     }
     if (s.not_alive_count_change > 0) {
-      on_liveliness({s.last_publication_handle, false});
+      fn({s.last_publication_handle, false});
     }
   }
 }

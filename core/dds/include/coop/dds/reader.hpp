@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -72,7 +73,12 @@ class ReaderListenerBase : public eprosima::fastdds::dds::DataReaderListener {
   void on_sample_lost(eprosima::fastdds::dds::DataReader*,
                       const eprosima::fastdds::dds::SampleLostStatus& s) override;
 
-  std::function<void(const LivelinessEvent&)> on_liveliness;
+  /// Sets the liveliness callback. The reader exists by then: a Fast DDS thread may be in
+  /// on_liveliness_changed, so the callback is swapped under a lock and called from a copy.
+  void set_on_liveliness(std::function<void(const LivelinessEvent&)> fn) {
+    std::lock_guard<std::mutex> lock(liveliness_mutex_);
+    on_liveliness_ = std::move(fn);
+  }
   std::function<void(eprosima::fastdds::dds::DataReader*)> on_data;
   /// The participant's peer directory, which names both ends of a mismatch (set by
   /// create_reader; nullptr: the generic line only).
@@ -95,6 +101,8 @@ class ReaderListenerBase : public eprosima::fastdds::dds::DataReaderListener {
   std::atomic<int> alive_{0};
   std::atomic<std::uint64_t> deadline_missed_{0};
   std::atomic<std::uint64_t> lost_{0};
+  std::mutex liveliness_mutex_;
+  std::function<void(const LivelinessEvent&)> on_liveliness_;
 };
 
 eprosima::fastdds::dds::DataReader* create_reader(Participant& participant,
@@ -169,7 +177,7 @@ class Reader {
       throw std::logic_error("reader of " + topic_name_ +
                              " was made with watch_liveliness = false: it sees no liveliness");
     }
-    listener_.on_liveliness = std::move(fn);
+    listener_.set_on_liveliness(std::move(fn));
   }
 
   std::uint64_t received() const { return received_.load(); }
