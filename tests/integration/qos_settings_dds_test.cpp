@@ -384,6 +384,57 @@ TEST(QosSettingsDds, AMismatchNamesBothEndsAndThePolicyOnceWhicheverComesFirst) 
   }
 }
 
+// Under a discovery server the agents are plain clients. The server tells a client of the
+// endpoints on the topics it has endpoints on, compatible or not, so each end's directory still
+// names the other (the compatible pair beside them shows that discovery went through the server).
+TEST(QosSettingsDds, UnderADiscoveryServerAMismatchIsStillNamedAtBothEnds) {
+  const char* const server_program = "/usr/bin/fast-discovery-server";
+  ASSERT_EQ(::access(server_program, X_OK), 0) << server_program << " (Debian fastdds-tools)";
+  LogCapture log;
+  const int domain = testing::unique_domain();
+  const std::string port = std::to_string(20000 + domain);
+  testing::Process server({server_program, "-i", "0", "-l", "127.0.0.1", "-p", port, "-x",
+                           "coop_discovery_server@" + default_profiles_file()});
+  ::setenv(kDiscoveryServersEnv, ("127.0.0.1:" + port).c_str(), 1);
+  ::setenv(kInterfaceEnv, "127.0.0.1", 1);
+  struct Unset {
+    ~Unset() {
+      ::unsetenv(kDiscoveryServersEnv);
+      ::unsetenv(kInterfaceEnv);
+    }
+  } unset;
+  const auto client = [domain](const std::string& name, const std::string& qos) {
+    auto p = std::make_unique<Participant>(ParticipantOptions{domain, "coop_hosts", "", name});
+    p->set_qos_settings(runtime::parse_qos_settings(qos));
+    return p;
+  };
+  const auto w_owner = client("ds_writer", "lease_ms=500");
+  const auto r_owner = client("ds_reader", "");
+  Writer<ObstacleAvoidance> writer(*w_owner, topics::kObstacleAvoidance);  // offers 500 ms
+  Reader<ObstacleAvoidance> reader(*r_owner, topics::kObstacleAvoidance);  // requests 250 ms
+  Writer<Altimeter> ok_writer(*w_owner, topics::kAltimeter);
+  Reader<Altimeter> ok_reader(*r_owner, topics::kAltimeter);
+  ASSERT_TRUE(eventually([&] { return ok_writer.matched() >= 1 && ok_reader.matched() >= 1; }, 15s))
+      << "no discovery through the server";
+  ASSERT_TRUE(eventually(
+      [&] { return w_owner->peers().mismatches() >= 1 && r_owner->peers().mismatches() >= 1; },
+      10s));
+  EXPECT_EQ(writer.matched(), 0);
+  const std::string lease =
+      "liveliness lease: the reader requests 250 ms, the writer offers 500 ms";
+  EXPECT_EQ(log.with({"QoS MISMATCH on coop/ugv/oa: this reader ('ds_reader') and the writer of "
+                      "'ds_writer'",
+                      lease})
+                .size(),
+            1u);
+  EXPECT_EQ(log.with({"QoS MISMATCH on coop/ugv/oa: this writer ('ds_writer') and the reader of "
+                      "'ds_reader'",
+                      lease})
+                .size(),
+            1u);
+  EXPECT_TRUE(server.running()) << server.stdout_text() << server.stderr_text();
+}
+
 // The count is on coop/status too (qos_mismatches), where coopctl launch and coop_monitor say it.
 TEST(QosSettingsDds, AnAgentsStatusCountsItsMismatches) {
   const auto agent_p = make("mismatched_agent", "lease_ms=500");
