@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "coop/runtime/qos_match.hpp"
+
 namespace coop::controller {
 namespace {
 
@@ -19,14 +21,7 @@ std::string ids_text(const std::vector<std::uint32_t>& ids) {
 }
 
 std::string lease_text(double lease_s) {
-  if (lease_s <= 0.0) return "";
-  char buf[32];
-  if (lease_s < 1.0) {
-    std::snprintf(buf, sizeof buf, " (lease %.0f ms)", lease_s * 1e3);
-  } else {
-    std::snprintf(buf, sizeof buf, " (lease %g s)", lease_s);
-  }
-  return buf;
+  return lease_s > 0.0 ? " (lease " + runtime::period_text(lease_s) + ")" : std::string();
 }
 
 template <class Vector>

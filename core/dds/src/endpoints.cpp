@@ -2,6 +2,7 @@
 #include <cstdlib>
 #include <optional>
 #include <string>
+#include <type_traits>
 
 #include <spdlog/spdlog.h>
 
@@ -55,24 +56,19 @@ EndpointRecord local_record(std::string topic, std::string type, const Qos& qos,
   return e;
 }
 
-/// Tells the directory of `w` (idempotent); true if it has named a mismatch of it.
-bool named_by_directory(PeerDirectory* peers, const std::string& topic, fdds::DataWriter* w) {
-  if (peers == nullptr || w == nullptr) {
-    return false;
-  }
-  const std::string key = endpoint_key(w->guid());
-  peers->add_local(key, local_record(topic, w->get_topic()->get_type_name(), w->get_qos(), true,
-                                     w->guid().guidPrefix));
-  return peers->reported_for(key) > 0;
-}
+std::string type_name_of(fdds::DataWriter* w) { return w->get_topic()->get_type_name(); }
+std::string type_name_of(fdds::DataReader* r) { return r->type().get_type_name(); }
 
-bool named_by_directory(PeerDirectory* peers, const std::string& topic, fdds::DataReader* r) {
-  if (peers == nullptr || r == nullptr) {
+/// Tells the directory of endpoint `e` (idempotent); true if it has named a mismatch of it.
+template <class Endpoint>
+bool named_by_directory(PeerDirectory* peers, const std::string& topic, Endpoint* e) {
+  if (peers == nullptr || e == nullptr) {
     return false;
   }
-  const std::string key = endpoint_key(r->guid());
-  peers->add_local(key, local_record(topic, r->type().get_type_name(), r->get_qos(), false,
-                                     r->guid().guidPrefix));
+  const std::string key = endpoint_key(e->guid());
+  peers->add_local(key,
+                   local_record(topic, type_name_of(e), e->get_qos(),
+                                std::is_same_v<Endpoint, fdds::DataWriter>, e->guid().guidPrefix));
   return peers->reported_for(key) > 0;
 }
 
