@@ -33,6 +33,7 @@
 #include "coop/dds/writer.hpp"
 #include "support/eventually.hpp"
 #include "support/process.hpp"
+#include "support/shm_stall.hpp"
 
 namespace coop::dds {
 namespace {
@@ -266,6 +267,31 @@ TEST_F(DdsTopics, AStepDoneWrittenBeforeAReaderMatchedStillReachesIt) {
   std::lock_guard<std::mutex> lock(mutex);
   EXPECT_EQ(got["commander"], last_eight);
   EXPECT_EQ(got["localizer"], last_eight);
+}
+
+// The kill tests' detector of the Fast DDS shared-memory mutex stall (support/shm_stall.hpp):
+// it counts the two lines Fast DDS logs for the stall, in this process, and no other warning;
+// and it finds them in an agent's log.
+TEST(ShmStall, TheWatchCountsTheStallWarningsOnly) {
+  using eprosima::fastdds::dds::Log;
+  const testing::ShmStallWatch watch;
+  const auto warn = [](const char* message) {
+    Log::QueueLog(message, Log::Context{__FILE__, __LINE__, __func__, "RTPS_TRANSPORT_SHM"},
+                  Log::Kind::Warning);
+  };
+  warn("Buffer is being invalidated, segment_size may be insufficient");
+  EXPECT_EQ(watch.seen(), 0u);
+  warn("Interprocess mutex timeout when locking. Possible deadlock: owner died without unlocking?");
+  EXPECT_EQ(watch.seen(), 1u);
+  warn("SHM Port 44065 failure: the port is marked as not ok!");
+  EXPECT_EQ(watch.seen(), 2u);
+  EXPECT_EQ(testing::ShmStallWatch().seen(), 0u) << "a new watch counts from its start";
+  EXPECT_TRUE(testing::shm_mutex_stall(
+      "[06:20:55.046] [ctrl_standby] [warning] [fastdds RTPS_TRANSPORT_SHM] SHM Port 44065 "
+      "failure: the port is marked as not ok!\n"));
+  EXPECT_FALSE(
+      testing::shm_mutex_stall("[fastdds RTPS_MSG_OUT] Error receiving data: No such "
+                               "file or directory"));
 }
 
 TEST_F(DdsTopics, IncompatibleQosIsDetectedNotSilent) {

@@ -44,6 +44,8 @@ inline std::string logs_with_shm_stall(const std::string& dir) {
 
 /// Counts the stall lines Fast DDS logs in this (the test's) process, from construction on.
 /// Fast DDS logs at Error verbosity by default; this raises it to Warning for the process.
+/// (coop::dds::route_fastdds_log_to_spdlog, which agents call, clears every consumer: a test
+/// process that calls it cannot use this.)
 class ShmStallWatch {
  public:
   ShmStallWatch() : start_(counter().load()) {
