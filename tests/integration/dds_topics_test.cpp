@@ -21,6 +21,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ringbuffer_sink.h>
+#include <spdlog/spdlog.h>
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/dds/log/Log.hpp>
@@ -636,6 +638,32 @@ std::pair<int, bool> run_agent_logging(const std::string& warning, std::chrono::
     return 0;
   });
   return {rc, stopped};
+}
+
+// Fast DDS's cryptic lines for the shared-memory mutex stall after a kill -9 (README "Faults")
+// get one line that says what they mean, once per process; the lines themselves still show.
+TEST(ShmStall, AnAgentSaysOnceWhatTheMutexTimeoutMeans) {
+  auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(64);
+  spdlog::default_logger()->sinks().push_back(sink);
+  route_fastdds_log_to_spdlog();
+  for (int i = 0; i < 3; ++i) {
+    EPROSIMA_LOG_WARNING(RTPS_MSG_OUT,
+                         "Interprocess mutex timeout when locking. Possible "
+                         "deadlock: owner died without unlocking?");
+    EPROSIMA_LOG_WARNING(RTPS_TRANSPORT_SHM,
+                         "SHM Port 7413 failure: the port is marked as not ok!");
+  }
+  eprosima::fastdds::dds::Log::Flush();
+  auto& sinks = spdlog::default_logger()->sinks();
+  sinks.erase(std::remove(sinks.begin(), sinks.end(), sink), sinks.end());
+  int explained = 0;
+  int timeouts = 0;
+  for (const std::string& line : sink->last_formatted()) {
+    explained += line.find("mutex was left locked") != std::string::npos ? 1 : 0;
+    timeouts += line.find("[fastdds RTPS_MSG_OUT] Interprocess mutex timeout") != std::string::npos;
+  }
+  EXPECT_EQ(explained, 1);
+  EXPECT_GE(timeouts, 1) << "Fast DDS's own line is still logged";
 }
 
 // Fast DDS 2.9 on a shared-memory port stuck on a vanished segment (shm_reclaim.hpp) logs this

@@ -122,6 +122,7 @@ std::atomic<bool> g_hosts_mode{false};
 std::mutex g_wedge_mutex;
 std::function<void()> g_wedge_handler;
 std::atomic<bool> g_wedge_seen{false};
+std::atomic<bool> g_stall_explained{false};
 
 /// The coop_hosts profile's per-host part: discovery CLIENT (or SUPER_CLIENT) of every server of
 /// $COOP_DISCOVERY_SERVERS, and each UDPv4 transport of the profile restricted to 127.0.0.1 plus
@@ -445,6 +446,17 @@ class SpdlogConsumer : public eprosima::fastdds::dds::LogConsumer {
           "clean' while no team runs removes such ports");
       std::lock_guard<std::mutex> lock(g_wedge_mutex);
       if (g_wedge_handler) g_wedge_handler();
+    }
+    // A kill -9 inside a shared-memory push or pop (README "Faults"): what Fast DDS's own lines
+    // for it mean, said once per process.
+    if ((entry.message.find("Interprocess mutex timeout") != std::string::npos ||
+         entry.message.find("the port is marked as not ok") != std::string::npos) &&
+        !g_stall_explained.exchange(true)) {
+      spdlog::warn(
+          "a shared-memory port's mutex was left locked, most likely by a process killed inside a "
+          "push or a pop (Fast DDS 2.9): each push into that port waits 1 s for it until Fast DDS "
+          "marks the port not ok and regenerates it, seen to take 1-5 s; samples through it are "
+          "late meanwhile (README \"Faults\")");
     }
     if (!spdlog::default_logger_raw()->should_log(level)) {
       return;  // not logged anyway: neither counted nor remembered
