@@ -224,7 +224,7 @@ Failover kill_the_primary() {
         std::chrono::duration<double, std::milli>(arrivals[i].at - arrivals[i - 1].at).count());
   }
   f.output = standby.stdout_text() + standby.stderr_text() + primary.stdout_text();
-  f.shm_stall = shm_mutex_stall(f.output) || watch.seen() > 0;
+  f.shm_stall = dds::is_shm_mutex_stall(f.output) || watch.seen() > 0;
   return f;
 }
 

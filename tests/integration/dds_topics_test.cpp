@@ -288,12 +288,12 @@ TEST(ShmStall, TheWatchCountsTheStallWarningsOnly) {
   warn("SHM Port 44065 failure: the port is marked as not ok!");
   EXPECT_EQ(watch.seen(), 2u);
   EXPECT_EQ(testing::ShmStallWatch().seen(), 0u) << "a new watch counts from its start";
-  EXPECT_TRUE(testing::shm_mutex_stall(
+  EXPECT_TRUE(is_shm_mutex_stall(
       "[06:20:55.046] [ctrl_standby] [warning] [fastdds RTPS_TRANSPORT_SHM] SHM Port 44065 "
       "failure: the port is marked as not ok!\n"));
   EXPECT_FALSE(
-      testing::shm_mutex_stall("[fastdds RTPS_MSG_OUT] Error receiving data: No such "
-                               "file or directory"));
+      is_shm_mutex_stall("[fastdds RTPS_MSG_OUT] Error receiving data: No such "
+                         "file or directory"));
 }
 
 TEST_F(DdsTopics, IncompatibleQosIsDetectedNotSilent) {

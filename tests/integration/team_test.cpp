@@ -335,12 +335,17 @@ KillRun kill_ugv_4_and_restart_it(bool may_repeat) {
     }
     return false;
   };
+  // Who logged the stall: the run's agents (their log files) or this test process; empty if none.
+  const auto stalled_in = [&]() -> std::string {
+    const std::string logs = logs_with_shm_stall(out + "/logs");
+    return !logs.empty() ? logs : watch.seen() > 0 ? "this test" : "";
+  };
   // A wait that failed: the stall explains it (the run is repeated), or the test fails.
   const auto missed = [&](const char* what) {
-    const std::string stalled = logs_with_shm_stall(out + "/logs");
-    if (may_repeat && (!stalled.empty() || watch.seen() > 0)) {
+    const std::string stalled = stalled_in();
+    if (may_repeat && !stalled.empty()) {
       std::printf("%s after the Fast DDS shared-memory mutex stall (logged by: %s); again\n", what,
-                  stalled.empty() ? "this test" : stalled.c_str());
+                  stalled.c_str());
       ctl.signal(SIGINT);
       ctl.wait(60s);
       return KillRun::kShmStall;
@@ -360,7 +365,10 @@ KillRun kill_ugv_4_and_restart_it(bool may_repeat) {
     ADD_FAILURE() << "no ugv_4 process";
     return KillRun::kDone;
   }
-  EXPECT_EQ(::kill(victim, SIGKILL), 0);
+  if (::kill(victim, SIGKILL) != 0) {
+    ADD_FAILURE() << "kill -9 of ugv_4 (pid " << victim << ") failed";
+    return KillRun::kDone;
+  }
   // The controller drops UGV 4 (its v_oa stopped); coopctl restarts the agent 4 s later; the
   // new process rejoins the lockstep and the controller takes it back.
   if (!wait_for([](const Sample& x) { return x.active == 3; }, 60s)) {
@@ -386,7 +394,7 @@ KillRun kill_ugv_4_and_restart_it(bool may_repeat) {
       "UGV 4 killed at t = %.2f s, dropped at %.2f s, back at %.2f s; |e_p| %.3g at t = %.2f s "
       "with %zu UGVs\n",
       kill_t, drop_t, rejoin_t, end.e_p, end.t, end.active);
-  if (!settled && may_repeat && !logs_with_shm_stall(out + "/logs").empty()) {
+  if (!settled && may_repeat && !stalled_in().empty()) {
     std::printf("|e_p| did not settle after the Fast DDS shared-memory mutex stall; again\n");
     return KillRun::kShmStall;
   }

@@ -449,9 +449,7 @@ class SpdlogConsumer : public eprosima::fastdds::dds::LogConsumer {
     }
     // A kill -9 inside a shared-memory push or pop (README "Faults"): what Fast DDS's own lines
     // for it mean, said once per process.
-    if ((entry.message.find("Interprocess mutex timeout") != std::string::npos ||
-         entry.message.find("the port is marked as not ok") != std::string::npos) &&
-        !g_stall_explained.exchange(true)) {
+    if (is_shm_mutex_stall(entry.message) && !g_stall_explained.exchange(true)) {
       spdlog::warn(
           "a shared-memory port's mutex was left locked, most likely by a process killed inside a "
           "push or a pop (Fast DDS 2.9): each push into that port waits 1 s for it until Fast DDS "
@@ -484,6 +482,11 @@ class SpdlogConsumer : public eprosima::fastdds::dds::LogConsumer {
 void set_shm_wedge_handler(std::function<void()> handler) {
   std::lock_guard<std::mutex> lock(g_wedge_mutex);
   g_wedge_handler = std::move(handler);
+}
+
+bool is_shm_mutex_stall(const std::string& text) {
+  return text.find("Interprocess mutex timeout") != std::string::npos ||
+         text.find("the port is marked as not ok") != std::string::npos;
 }
 
 void route_fastdds_log_to_spdlog() {

@@ -5,8 +5,9 @@
 /// A process killed while it holds a shared-memory port's interprocess mutex (inside a push or a
 /// pop) leaves it locked. Every push into that port then waits 1 s for the mutex, until Fast DDS
 /// marks the port not ok and regenerates it. Whichever process waited logs one of the lines
-/// below as a Fast DDS warning. A test whose bound is about our own failover repeats a run that
-/// met this stall, since the stall is not what it measures, and fails on any other miss.
+/// that dds::is_shm_mutex_stall knows, as a Fast DDS warning. A test whose bound is about our own
+/// failover repeats a run that met this stall, since the stall is not what it measures, and fails
+/// on any other miss.
 #pragma once
 
 #include <atomic>
@@ -19,13 +20,9 @@
 
 #include <fastdds/dds/log/Log.hpp>
 
-namespace coop::testing {
+#include "coop/dds/participant.hpp"
 
-/// True if `text` (a process's log) holds a Fast DDS line of the shared-memory mutex stall.
-inline bool shm_mutex_stall(const std::string& text) {
-  return text.find("Interprocess mutex timeout") != std::string::npos ||
-         text.find("the port is marked as not ok") != std::string::npos;
-}
+namespace coop::testing {
 
 /// The names of the files in `dir` (a run's logs/) that hold a stall line, comma-separated; empty
 /// if none does.
@@ -35,7 +32,7 @@ inline std::string logs_with_shm_stall(const std::string& dir) {
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     std::ifstream in(entry.path());
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (shm_mutex_stall(text)) {
+    if (dds::is_shm_mutex_stall(text)) {
       names += (names.empty() ? "" : ", ") + entry.path().filename().string();
     }
   }
@@ -67,7 +64,7 @@ class ShmStallWatch {
   class Consumer : public eprosima::fastdds::dds::LogConsumer {
    public:
     void Consume(const eprosima::fastdds::dds::Log::Entry& entry) override {
-      if (shm_mutex_stall(entry.message)) counter().fetch_add(1);
+      if (dds::is_shm_mutex_stall(entry.message)) counter().fetch_add(1);
     }
   };
   static std::atomic<std::uint64_t>& counter() {

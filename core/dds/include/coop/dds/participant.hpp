@@ -202,6 +202,12 @@ void release_participant_id(int lock_fd);
 /// Routes Fast DDS's own log (warnings and errors) into spdlog, once per process.
 void route_fastdds_log_to_spdlog();
 
+/// True if `text` holds one of the lines Fast DDS 2.9 logs when a shared-memory port's mutex was
+/// left locked (a process killed inside a push or a pop, README "Faults"): "Interprocess mutex
+/// timeout ..." or "... the port is marked as not ok". Agents explain the first one they log;
+/// the kill tests tell this stall from a fault of coop's by it.
+bool is_shm_mutex_stall(const std::string& text);
+
 /// Called at most once per process, on Fast DDS's logging thread, when that log shows its
 /// shared-memory transport stuck for good: a port's listener on a buffer whose segment is gone,
 /// which Fast DDS 2.9 retries forever (shm_reclaim.hpp). Nothing reaches the process over shared
