@@ -17,7 +17,7 @@ void start_local_discovery_server(Supervisor& infra, int port) {
   infra.start({"discovery_server",
                "discovery",
                {kDiscoveryServerProgram, "-i", "0", "-l", "127.0.0.1", "-p", std::to_string(port),
-                "-x", "coop_discovery_server@" + dds::default_profiles_file()},
+                "-x", "coop_discovery_server_local@" + dds::default_profiles_file()},
                false});
   // Inherited by every process started afterwards; read by this process's participants too.
   setenv(dds::kDiscoveryServersEnv, ("127.0.0.1:" + std::to_string(port)).c_str(), 1);

@@ -15,10 +15,10 @@ inline constexpr const char* kDiscoveryServerProgram = "/usr/bin/fast-discovery-
 /// True if the server program is installed (Debian fastdds-tools).
 bool discovery_server_available();
 
-/// Starts `fast-discovery-server -i 0 -l 127.0.0.1 -p PORT` (profile coop_discovery_server) as
-/// "discovery_server" under `infra`, sets $COOP_DISCOVERY_SERVERS and $COOP_INTERFACE for this
-/// process and its children, and waits 0.5 s for the server to listen. Throws
-/// std::runtime_error if it exits.
+/// Starts `fast-discovery-server -i 0 -l 127.0.0.1 -p PORT` (profile coop_discovery_server_local:
+/// UDPv4 on 127.0.0.1 only) as "discovery_server" under `infra`, sets $COOP_DISCOVERY_SERVERS and
+/// $COOP_INTERFACE for this process and its children, and waits 0.5 s for the server to listen.
+/// Throws std::runtime_error if it exits.
 void start_local_discovery_server(Supervisor& infra, int port);
 
 /// Unsets the two variables again.

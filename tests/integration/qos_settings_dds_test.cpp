@@ -394,7 +394,7 @@ TEST(QosSettingsDds, UnderADiscoveryServerAMismatchIsStillNamedAtBothEnds) {
   const int domain = testing::unique_domain();
   const std::string port = std::to_string(20000 + domain);
   testing::Process server({server_program, "-i", "0", "-l", "127.0.0.1", "-p", port, "-x",
-                           "coop_discovery_server@" + default_profiles_file()});
+                           "coop_discovery_server_local@" + default_profiles_file()});
   ::setenv(kDiscoveryServersEnv, ("127.0.0.1:" + port).c_str(), 1);
   ::setenv(kInterfaceEnv, "127.0.0.1", 1);
   struct Unset {

@@ -221,6 +221,27 @@
       </rtps>
     </participant>
 
+    <!-- coop_discovery_server_local: the same server for one machine (coopctl scale and
+         discovery-probe with a server, the tests): its metatraffic over UDPv4 on 127.0.0.1 only,
+         builtin transports off, like every default profile here. coop_discovery_server keeps
+         Fast DDS's transports: a server of several hosts listens on its host's address. -->
+    <participant profile_name="coop_discovery_server_local">
+      <rtps>
+        <userTransports>
+          <transport_id>coop_udp_loopback</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <discoveryProtocol>SERVER</discoveryProtocol>
+            <leaseDuration><sec>3</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+            <clientAnnouncementPeriod><sec>0</sec><nanosec>100000000</nanosec></clientAnnouncementPeriod>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
     <!-- ===================== endpoint profiles ===================== -->
     <data_writer profile_name="stream">
       <topic>
