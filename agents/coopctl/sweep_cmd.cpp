@@ -130,6 +130,7 @@ class QosProbe : public fdds::DomainParticipantListener {
     };
     std::lock_guard<std::mutex> lock(mutex_);
     ++f_.writers;
+    last_writer_at_ = std::chrono::steady_clock::now();
     if (topic == "coop/uav/camera") {
       f_.camera_reliability =
           q.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS ? "reliable" : "best_effort";
@@ -148,10 +149,14 @@ class QosProbe : public fdds::DomainParticipantListener {
     f.ran = true;
     return f;
   }
+  /// The three QoS are known and no new writer came for 1.5 s: the team's writers are all
+  /// discovered (the count then is the team's, not however many a loaded start had announced
+  /// when the last of the three arrived).
   bool complete() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return !f_.camera_reliability.empty() && f_.ugv_cmd_deadline_ms >= 0.0 &&
-           f_.ugv_oa_lease_ms >= 0.0;
+           f_.ugv_oa_lease_ms >= 0.0 &&
+           std::chrono::steady_clock::now() - last_writer_at_ > std::chrono::milliseconds(1500);
   }
 
  private:
@@ -159,6 +164,7 @@ class QosProbe : public fdds::DomainParticipantListener {
   int id_fd_ = -1;
   mutable std::mutex mutex_;
   sweep::ProbeFigures f_;
+  std::chrono::steady_clock::time_point last_writer_at_;
 };
 
 struct SweepOptions {
