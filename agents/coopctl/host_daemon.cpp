@@ -260,9 +260,10 @@ class HostDaemon {
         p.detail = why.substr(0, 160);
         spdlog::error("launch {}: {}: {}", launch_->command.launch_id(), name, why);
       };
-      // scheduling { }: a priority this host will not give fails the process here, once,
+      // scheduling { }: a priority or CPUs this host will not give fail the process here, once,
       // instead of its start-up failing (and, for a restartable role, restarting) on its own.
-      const std::string refusal = rt_priority_refusal(spec.argv, runtime::can_set_fifo_priority);
+      const std::string refusal =
+          scheduling_refusal(spec.argv, runtime::can_set_fifo_priority, runtime::can_use_cpus);
       if (!refusal.empty()) {
         fail(1, "not started: " + refusal);
       } else {

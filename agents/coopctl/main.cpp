@@ -305,6 +305,10 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
   o.scenario_path = fs::absolute(scenario_path).string();
   // Several hosts: every process is a discovery client (README "Several hosts").
   if (s.hosts_size() > 0 && o.profile.empty()) o.profile = coop::dds::kHostsProfile;
+  const fs::path run_dir =
+      out_arg.empty() ? fs::path("runs") / (s.name() + "-" + timestamp()) : fs::path(out_arg);
+  // The recorder is a process of the plan, so that scheduling { } and placement { } can name it.
+  o.recording_path = fs::absolute(run_dir / "recording.mcap").string();
   std::vector<ProcessSpec> plan;
   coop::coopctl::TeamPlacement placement;
   const auto place = [&] {
@@ -350,16 +354,12 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
   if (dry_run) {
     return 0;
   }
-  const fs::path run_dir =
-      out_arg.empty() ? fs::path("runs") / (s.name() + "-" + timestamp()) : fs::path(out_arg);
   std::error_code ec;
   fs::create_directories(run_dir / "logs", ec);
   if (ec) {
     std::fprintf(stderr, "coopctl: cannot create %s: %s\n", run_dir.c_str(), ec.message().c_str());
     return 1;
   }
-  o.recording_path = fs::absolute(run_dir / "recording.mcap").string();
-  plan = coop::coopctl::plan_team(s, o);
   print_plan(plan);
   std::unique_ptr<coop::coopctl::HostLaunch> hosts;
   if (placement.distributed()) {
@@ -376,11 +376,12 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
     }
   }
   // scheduling { }: refuse before anything starts if this machine will not give the local
-  // processes their SCHED_FIFO priority (each would fail its start-up, and restart, alone).
+  // processes their SCHED_FIFO priority or their CPUs (each would fail its start-up, and
+  // restart, alone).
   for (const auto& p : plan) {
     if (placement.distributed() && !placement.is_local(p.name)) continue;  // its host checks
-    const std::string why =
-        coop::coopctl::rt_priority_refusal(p.argv, coop::runtime::can_set_fifo_priority);
+    const std::string why = coop::coopctl::scheduling_refusal(
+        p.argv, coop::runtime::can_set_fifo_priority, coop::runtime::can_use_cpus);
     if (!why.empty()) {
       std::fprintf(stderr,
                    "coopctl: start-up failed: the scenario's scheduling { } runs %s at %s\n",

@@ -85,17 +85,38 @@ std::string rt_priority_refusal(const std::vector<std::string>& argv,
   return "--rt-priority " + text + ", which this user may not set here: " + why;
 }
 
+std::string cpus_refusal(const std::vector<std::string>& argv,
+                         const std::function<std::string(const std::string&)>& can_use) {
+  const auto flag = std::find(argv.rbegin(), argv.rend(), std::string("--cpus"));
+  if (flag == argv.rend()) return "";
+  if (flag == argv.rbegin()) return "--cpus without a value";
+  const std::string& text = *(flag - 1);
+  const std::string why = can_use(text);
+  if (why.empty()) return "";
+  return "--cpus " + text + ", which this process may not use here: " + why;
+}
+
+std::string scheduling_refusal(const std::vector<std::string>& argv,
+                               const std::function<std::string(int)>& can_set_priority,
+                               const std::function<std::string(const std::string&)>& can_use) {
+  const std::string why = rt_priority_refusal(argv, can_set_priority);
+  return why.empty() ? cpus_refusal(argv, can_use) : why;
+}
+
 namespace {
-/// scheduling { }: --rt-priority for the first entry matching each process.
+/// scheduling { }: --rt-priority and --cpus of the first entry matching each process.
 void apply_scheduling(const scenario::Scenario& s, std::vector<ProcessSpec>& plan) {
   std::vector<std::string> globs;
   for (const auto& e : s.scheduling()) globs.push_back(e.process());
   const std::vector<int> match = first_matches(plan, globs, "scheduling");
   for (std::size_t p = 0; p < plan.size(); ++p) {
-    if (match[p] >= 0 && s.scheduling(match[p]).fifo_priority() > 0) {
-      plan[p].argv.insert(
-          plan[p].argv.end(),
-          {"--rt-priority", std::to_string(s.scheduling(match[p]).fifo_priority())});
+    if (match[p] < 0) continue;
+    const scenario::Scheduling& e = s.scheduling(match[p]);
+    if (e.fifo_priority() > 0) {
+      plan[p].argv.insert(plan[p].argv.end(), {"--rt-priority", std::to_string(e.fifo_priority())});
+    }
+    if (!e.cpus().empty()) {
+      plan[p].argv.insert(plan[p].argv.end(), {"--cpus", e.cpus()});
     }
   }
 }

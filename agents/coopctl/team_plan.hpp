@@ -57,6 +57,19 @@ std::vector<int> first_matches(const std::vector<ProcessSpec>& plan,
 std::string rt_priority_refusal(const std::vector<std::string>& argv,
                                 const std::function<std::string(int)>& can_set);
 
+/// Why this machine would refuse the CPUs that `argv` asks with --cpus: "" when it asks none or
+/// `can_use` (runtime::can_use_cpus where the process will run) allows them, else "--cpus LIST,
+/// which this process may not use here: <can_use's reason>". The kernel would start the process
+/// on the CPUs it has and silently drop the others.
+std::string cpus_refusal(const std::vector<std::string>& argv,
+                         const std::function<std::string(const std::string&)>& can_use);
+
+/// The first of rt_priority_refusal() and cpus_refusal(), or "": what coopctl launch and coopctl
+/// host check before they start a process.
+std::string scheduling_refusal(const std::vector<std::string>& argv,
+                               const std::function<std::string(int)>& can_set_priority,
+                               const std::function<std::string(const std::string&)>& can_use);
+
 /// Builds the process list (every process gets --qos team_qos(s) when it is not empty). Throws
 /// std::invalid_argument for an unusable scenario (no UGVs, unknown controller kind, duplicate
 /// controller names, best-effort streams in lockstep).

@@ -41,7 +41,7 @@ endfunction()
 
 coop_add_dds_test(dds_topics_test dds SOURCES dds_topics_test.cpp LIBS coop_dds)
 coop_add_dds_test(hosts_participant_test dds SOURCES hosts_participant_test.cpp LIBS coop_dds)
-coop_add_dds_test(agent_process_test process SOURCES agent_process_test.cpp
+coop_add_dds_test(agent_process_test process SOURCES agent_process_test.cpp LIBS coop_runtime
                   DEPENDS coop_heartbeat coop_monitor)
 
 # The network rule, proven: inside a namespace with a veth pair routed like a real NIC, the

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "coop/runtime/realtime.hpp"
 #include "support/process.hpp"
 
 namespace coop::testing {
@@ -106,6 +107,45 @@ TEST(RealtimePriority, OutOfRangeExitsTwoBeforeStarting) {
   EXPECT_EQ(hb.wait(10s).value_or(-1), 2);
   EXPECT_NE(hb.stderr_text().find("--rt-priority must be in 0..98"), std::string::npos)
       << hb.stderr_text();
+}
+
+// --cpus: every thread of the process (the logger's, Fast DDS's) may run on those CPUs only,
+// because the mask is set before any of them is created.
+TEST(CpuAffinity, EveryThreadOfTheAgentRunsOnTheGivenCpus) {
+  const std::string last = std::to_string(runtime::available_cpus().back());
+  Process hb(
+      {heartbeat(), "--domain", std::to_string(unique_domain()), "--rate", "100", "--cpus", last});
+  ASSERT_TRUE(wait_for_output(hb, "state running", 10s)) << hb.stdout_text() << hb.stderr_text();
+  EXPECT_NE(hb.stdout_text().find(", CPUs " + last), std::string::npos) << hb.stdout_text();
+  int threads = 0;
+  for (const auto& task :
+       std::filesystem::directory_iterator("/proc/" + std::to_string(hb.pid()) + "/task")) {
+    const std::string status = read_file(task.path().string() + "/status");
+    const std::size_t at = status.find("Cpus_allowed_list:");
+    ASSERT_NE(at, std::string::npos) << task.path();
+    const std::size_t from = status.find_first_not_of(" \t", at + 18);
+    EXPECT_EQ(status.substr(from, status.find('\n', from) - from), last) << task.path();
+    ++threads;
+  }
+  EXPECT_GE(threads, 4) << "the agent and its Fast DDS threads";
+  hb.signal(SIGTERM);
+  EXPECT_EQ(hb.wait(5s).value_or(-1), 0) << hb.stderr_text();
+}
+
+TEST(CpuAffinity, AMalformedListExitsTwoAndAMissingCpuExitsOneBeforeStarting) {
+  Process bad({heartbeat(), "--cpus", "1-"});
+  EXPECT_EQ(bad.wait(10s).value_or(-1), 2);
+  EXPECT_NE(bad.stderr_text().find("--cpus: CPU list '1-': '1-' is not a CPU number"),
+            std::string::npos)
+      << bad.stderr_text();
+  const std::string missing = std::to_string(runtime::available_cpus().back() + 1);
+  Process none({heartbeat(), "--cpus", missing});
+  EXPECT_EQ(none.wait(10s).value_or(-1), 1);
+  EXPECT_NE(none.stderr_text().find("start-up failed: --cpus: CPU " + missing +
+                                    " is not one this process may run on here"),
+            std::string::npos)
+      << none.stderr_text();
+  EXPECT_EQ(none.stdout_text().find("started:"), std::string::npos) << none.stdout_text();
 }
 
 TEST(StartupFailure, MissingProfilesFileGivesOneLineReasonAndExitOne) {

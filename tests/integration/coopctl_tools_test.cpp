@@ -61,6 +61,32 @@ TEST(CoopctlTools, ALaunchThatCannotHaveItsRealtimePriorityStartsNothing) {
   std::filesystem::remove_all(out);
 }
 
+// scheduling { } CPUs this machine does not have: coopctl launch says so and starts nothing (the
+// kernel would have started the process on the CPUs it has, and dropped the others unsaid).
+TEST(CoopctlTools, ALaunchOnCpusThisMachineLacksStartsNothing) {
+  const std::string out = "/tmp/coop-cpus-" + std::to_string(getpid());
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out);
+  std::ofstream(out + "/scenario.txtpb")
+      << read_file(std::string(COOP_SOURCE_DIR) +
+                   "/launch_scripts/scenarios/paper_sim1_scheme2.txtpb")
+      << "\nscheduling { process: \"localizer\" cpus: \"0,1023\" }\n";
+  Process launch({coopctl(), "launch", out + "/scenario.txtpb", "--domain",
+                  std::to_string(unique_domain()), "--out", out + "/run", "--duration", "5"});
+  ASSERT_EQ(launch.wait(30s).value_or(-1), 1) << launch.stdout_text() << launch.stderr_text();
+  const std::string err = launch.stderr_text();
+  EXPECT_NE(err.find("scheduling { } runs localizer at --cpus 0,1023, which this process may not "
+                     "use here: CPU 1023 is not one this process may run on here"),
+            std::string::npos)
+      << err;
+  std::size_t logs = 0;
+  for (const auto& f : std::filesystem::directory_iterator(out + "/run/logs")) {
+    logs += f.path().extension() == ".log" ? 1 : 0;
+  }
+  EXPECT_EQ(logs, 0U) << "a process was started";
+  std::filesystem::remove_all(out);
+}
+
 TEST(CoopctlTools, EchoHzMissionAndExportAgainstALiveTeam) {
   const int domain = unique_domain();
   const std::string d = std::to_string(domain);

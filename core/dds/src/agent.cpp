@@ -263,6 +263,10 @@ AgentRunner::AgentRunner(std::string program, std::string role, std::string summ
               "SCHED_FIFO at this priority (1..98) for every thread of the process, set before "
               "DDS starts (needs root, CAP_SYS_NICE or an rtprio limit); 0: the normal policy",
               &common_.rt_priority);
+  parser_.add("cpus",
+              "CPUs every thread of the process may run on (1, 0-1, 0,2-3), set before DDS "
+              "starts; default: the ones it was started with",
+              &common_.cpus);
 }
 
 int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext&)>& body) {
@@ -302,6 +306,14 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
                  runtime::kMaxFifoPriority);
     return 2;
   }
+  if (!common_.cpus.empty()) {
+    try {
+      runtime::parse_cpu_list(common_.cpus);
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "%s: error: --cpus: %s\n", program_.c_str(), e.what());
+      return 2;
+    }
+  }
   runtime::QosSettings qos;
   try {
     if (common_.qos.empty()) {
@@ -330,9 +342,13 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
                  name.c_str());
     return 2;
   }
-  // Before any thread exists (the logger's, Fast DDS's): they inherit the policy.
+  // Before any thread exists (the logger's, Fast DDS's): they inherit the policy and the CPUs.
   if (const std::string e = runtime::set_fifo_priority(common_.rt_priority); !e.empty()) {
     std::fprintf(stderr, "%s: start-up failed: --rt-priority: %s\n", program_.c_str(), e.c_str());
+    return 1;
+  }
+  if (const std::string e = runtime::set_cpu_affinity(common_.cpus); !e.empty()) {
+    std::fprintf(stderr, "%s: start-up failed: --cpus: %s\n", program_.c_str(), e.c_str());
     return 1;
   }
   runtime::setup_logging(name, *level);
@@ -382,9 +398,11 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
           "--lockstep-timeout");
     }
   }
-  spdlog::info("started: role {}, domain {}, participant id {}, profile '{}', {} time, pid {}, {}",
-               role_, common_.domain, participant->participant_id(), participant->profile(),
-               common_.time_mode, getpid(), runtime::describe_scheduling());
+  spdlog::info(
+      "started: role {}, domain {}, participant id {}, profile '{}', {} time, pid {}, {}, CPUs {}",
+      role_, common_.domain, participant->participant_id(), participant->profile(),
+      common_.time_mode, getpid(), runtime::describe_scheduling(),
+      runtime::describe_cpu_affinity());
 
   int rc = 0;
   {

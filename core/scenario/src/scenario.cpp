@@ -12,6 +12,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "coop/runtime/realtime.hpp"
@@ -145,6 +146,15 @@ void validate_scheduling(const Scenario& s, const Check& check) {
           {{"scheduling", i}, {"fifo_priority", -1}},
           "must be 1.." + std::to_string(runtime::kMaxFifoPriority) +
               " (99 is left to the kernel's own threads; 0: the normal policy)");
+    if (!e.cpus().empty()) {
+      std::string why;
+      try {
+        runtime::parse_cpu_list(e.cpus());
+      } catch (const std::invalid_argument& bad) {
+        why = bad.what();
+      }
+      check(why.empty(), {{"scheduling", i}, {"cpus", -1}}, why);
+    }
   }
 }
 

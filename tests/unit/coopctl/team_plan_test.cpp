@@ -176,6 +176,47 @@ TEST(TeamPlan, RtPriorityRefusalAsksTheProbeForThePlannedPriority) {
   EXPECT_EQ(asked.size(), 2U) << "a malformed value never reaches the probe";
 }
 
+TEST(TeamPlan, SchedulingCpusReachTheMatchedProcessesAndTheirRefusalNamesThem) {
+  scenario::Scenario s = team(2, false);
+  auto* chain = s.add_scheduling();
+  chain->set_process("localizer");
+  chain->set_fifo_priority(20);
+  chain->set_cpus("1");
+  auto* ugvs = s.add_scheduling();
+  ugvs->set_process("ugv_*");
+  ugvs->set_cpus("0-1");  // CPUs without a priority
+  std::vector<std::string> asked;
+  const auto only_cpu_0_and_1 = [&](const std::string& cpus) {
+    asked.push_back(cpus);
+    return cpus == "1" || cpus == "0-1" ? std::string() : std::string("CPU 5 is not one");
+  };
+  const auto no_priority_check = [](int) { return std::string(); };
+  for (const auto& p : plan_team(s, options())) {
+    if (p.name == "localizer") {
+      EXPECT_TRUE(has(p, "--rt-priority", "20"));
+      EXPECT_TRUE(has(p, "--cpus", "1"));
+    } else if (p.name == "ugv_1" || p.name == "ugv_2") {
+      EXPECT_TRUE(has(p, "--cpus", "0-1")) << p.name;
+      EXPECT_EQ(std::find(p.argv.begin(), p.argv.end(), "--rt-priority"), p.argv.end());
+    } else {
+      EXPECT_EQ(std::find(p.argv.begin(), p.argv.end(), "--cpus"), p.argv.end()) << p.name;
+    }
+    EXPECT_EQ(scheduling_refusal(p.argv, no_priority_check, only_cpu_0_and_1), "") << p.name;
+  }
+  EXPECT_EQ(asked, (std::vector<std::string>{"1", "0-1", "0-1"}));
+  EXPECT_EQ(cpus_refusal({"coop_sim", "--cpus", "5"}, only_cpu_0_and_1),
+            "--cpus 5, which this process may not use here: CPU 5 is not one");
+  EXPECT_EQ(cpus_refusal({"coop_sim", "--cpus"}, only_cpu_0_and_1), "--cpus without a value");
+  // The priority is checked first; its refusal is the one named.
+  const auto refuse_priority = [](int) { return std::string("needs CAP_SYS_NICE"); };
+  EXPECT_EQ(scheduling_refusal({"coop_sim", "--rt-priority", "20", "--cpus", "5"}, refuse_priority,
+                               only_cpu_0_and_1),
+            "--rt-priority 20, which this user may not set here: needs CAP_SYS_NICE");
+  EXPECT_EQ(scheduling_refusal({"coop_sim", "--rt-priority", "20", "--cpus", "5"},
+                               no_priority_check, only_cpu_0_and_1),
+            "--cpus 5, which this process may not use here: CPU 5 is not one");
+}
+
 // Every shipped scenario parses and plans (a scheduling or placement entry matching no process
 // would be refused here); low_latency puts exactly the chain under SCHED_FIFO.
 TEST(TeamPlan, EveryShippedScenarioPlansAndLowLatencySchedulesTheChain) {
@@ -195,6 +236,13 @@ TEST(TeamPlan, EveryShippedScenarioPlansAndLowLatencySchedulesTheChain) {
       const bool chain = p.role == "sim" || p.role == "localizer" || p.role == "controller" ||
                          p.role == "ugv" || p.role == "uav";
       EXPECT_EQ(has(p, "--rt-priority", "20"), chain) << p.name;
+      // The simulator, the localizer and the controller share a CPU; the UGV agents take either.
+      const bool first_hops = p.role == "sim" || p.role == "localizer" || p.role == "controller";
+      if (p.role == "ugv") {
+        EXPECT_EQ(std::find(p.argv.begin(), p.argv.end(), "--cpus"), p.argv.end()) << p.name;
+      } else {
+        EXPECT_TRUE(has(p, "--cpus", first_hops ? "1" : "0")) << p.name;
+      }
     }
   }
   EXPECT_GE(scenarios, 8);

@@ -119,5 +119,28 @@ TEST(ScenarioScheduling, EntriesParseAndBadOnesAreRejectedWithLineAndField) {
       << e;
 }
 
+TEST(ScenarioScheduling, CpusParseAndAMalformedListIsNamedWithLineAndField) {
+  const Scenario s = parse_scenario(
+      "name: \"t\"\nscheduling { process: \"sim\" fifo_priority: 20 cpus: \"1\" }\n"
+      "scheduling { process: \"ugv_*\" cpus: \"0,2-3\" }\n",
+      "scn.txtpb");
+  ASSERT_EQ(s.scheduling_size(), 2);
+  EXPECT_EQ(s.scheduling(0).cpus(), "1");
+  EXPECT_EQ(s.scheduling(1).cpus(), "0,2-3");
+  EXPECT_EQ(s.scheduling(1).fifo_priority(), 0u);
+
+  std::string e = error_of(
+      "name: \"t\"\nscheduling { process: \"sim\" }\n\nscheduling { process: \"ugv_*\" "
+      "cpus: \"3-1\" }\n");
+  EXPECT_NE(e.find("scn.txtpb:4:"), std::string::npos) << e;
+  EXPECT_NE(e.find("scheduling[1].cpus: CPU list '3-1': range '3-1' runs backwards"),
+            std::string::npos)
+      << e;
+  e = error_of("name: \"t\"\nscheduling { process: \"sim\" cpus: \"one\" }\n");
+  EXPECT_NE(e.find("scheduling[0].cpus: CPU list 'one': 'one' is not a CPU number"),
+            std::string::npos)
+      << e;
+}
+
 }  // namespace
 }  // namespace coop::scenario

@@ -36,6 +36,9 @@ struct CommonOptions {
   std::string qos;
   /// > 0: SCHED_FIFO at this priority for every thread (set before DDS starts); 0: normal.
   int rt_priority = 0;
+  /// Not empty: the CPUs (list form, "1" or "0,2-3") every thread may run on, set before DDS
+  /// starts; empty: the affinity the process was started with.
+  std::string cpus;
   /// AgentRunner::set_teardown_limit (not a command-line option).
   double teardown_limit_s = 30.0;
 };
