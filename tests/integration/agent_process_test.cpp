@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -33,6 +34,16 @@ bool wait_for_output(Process& p, const std::string& text, std::chrono::milliseco
     std::this_thread::sleep_for(10ms);
   }
   return false;
+}
+
+/// The thread ids of a running process.
+std::vector<pid_t> threads_of(pid_t pid) {
+  std::vector<pid_t> tids;
+  for (const auto& task :
+       std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task")) {
+    tids.push_back(std::stoi(task.path().filename().string()));
+  }
+  return tids;
 }
 
 class TwoProcessExchange : public ::testing::TestWithParam<std::string> {};
@@ -87,17 +98,14 @@ TEST(RealtimePriority, EveryThreadOfTheAgentRunsFifoAtThePriority) {
   }
   ASSERT_TRUE(running) << hb.stdout_text() << hb.stderr_text();
   EXPECT_NE(hb.stdout_text().find("SCHED_FIFO 7"), std::string::npos) << hb.stdout_text();
-  int threads = 0;
-  for (const auto& task :
-       std::filesystem::directory_iterator("/proc/" + std::to_string(hb.pid()) + "/task")) {
-    const pid_t tid = std::stoi(task.path().filename().string());
+  const std::vector<pid_t> threads = threads_of(hb.pid());
+  for (const pid_t tid : threads) {
     sched_param param{};
     ASSERT_EQ(sched_getparam(tid, &param), 0) << tid;
     EXPECT_EQ(sched_getscheduler(tid), SCHED_FIFO) << "thread " << tid;
     EXPECT_EQ(param.sched_priority, 7) << "thread " << tid;
-    ++threads;
   }
-  EXPECT_GE(threads, 4) << "the agent and its Fast DDS threads";
+  EXPECT_GE(threads.size(), 4U) << "the agent and its Fast DDS threads";
   hb.signal(SIGTERM);
   EXPECT_EQ(hb.wait(5s).value_or(-1), 0) << hb.stderr_text();
 }
@@ -117,17 +125,16 @@ TEST(CpuAffinity, EveryThreadOfTheAgentRunsOnTheGivenCpus) {
       {heartbeat(), "--domain", std::to_string(unique_domain()), "--rate", "100", "--cpus", last});
   ASSERT_TRUE(wait_for_output(hb, "state running", 10s)) << hb.stdout_text() << hb.stderr_text();
   EXPECT_NE(hb.stdout_text().find(", CPUs " + last), std::string::npos) << hb.stdout_text();
-  int threads = 0;
-  for (const auto& task :
-       std::filesystem::directory_iterator("/proc/" + std::to_string(hb.pid()) + "/task")) {
-    const std::string status = read_file(task.path().string() + "/status");
+  const std::vector<pid_t> threads = threads_of(hb.pid());
+  for (const pid_t tid : threads) {
+    const std::string status =
+        read_file("/proc/" + std::to_string(hb.pid()) + "/task/" + std::to_string(tid) + "/status");
     const std::size_t at = status.find("Cpus_allowed_list:");
-    ASSERT_NE(at, std::string::npos) << task.path();
+    ASSERT_NE(at, std::string::npos) << "thread " << tid;
     const std::size_t from = status.find_first_not_of(" \t", at + 18);
-    EXPECT_EQ(status.substr(from, status.find('\n', from) - from), last) << task.path();
-    ++threads;
+    EXPECT_EQ(status.substr(from, status.find('\n', from) - from), last) << "thread " << tid;
   }
-  EXPECT_GE(threads, 4) << "the agent and its Fast DDS threads";
+  EXPECT_GE(threads.size(), 4U) << "the agent and its Fast DDS threads";
   hb.signal(SIGTERM);
   EXPECT_EQ(hb.wait(5s).value_or(-1), 0) << hb.stderr_text();
 }
