@@ -305,8 +305,15 @@ std::string notable_lines(const std::string& path) {
   return kept;
 }
 
-/// What one kill-and-rejoin run came to.
+/// What one kill run came to.
 enum class KillRun { kDone, kShmStall };
+
+/// Who logged the Fast DDS shared-memory stall in a run: the files of its logs/ that hold it, or
+/// "this test" (`watch`, the test process's own); empty if no one did.
+std::string who_logged_the_stall(const std::string& run_dir, const ShmStallWatch& watch) {
+  const std::string logs = logs_with_shm_stall(run_dir + "/logs");
+  return !logs.empty() ? logs : watch.seen() > 0 ? "this test" : "";
+}
 
 /// One run of the test below. A wait that fails after the Fast DDS shared-memory stall
 /// (support/shm_stall.hpp) returns kShmStall if `may_repeat`; any other miss is a failure.
@@ -335,11 +342,7 @@ KillRun kill_ugv_4_and_restart_it(bool may_repeat) {
     }
     return false;
   };
-  // Who logged the stall: the run's agents (their log files) or this test process; empty if none.
-  const auto stalled_in = [&]() -> std::string {
-    const std::string logs = logs_with_shm_stall(out + "/logs");
-    return !logs.empty() ? logs : watch.seen() > 0 ? "this test" : "";
-  };
+  const auto stalled_in = [&] { return who_logged_the_stall(out, watch); };
   // A wait that failed: the stall explains it (the run is repeated), or the test fails.
   const auto missed = [&](const char* what) {
     const std::string stalled = stalled_in();
@@ -572,48 +575,99 @@ TEST(Team, FrozenUgvLeavesTheActiveSetWithinTheLivelinessLeaseAndRejoinsWhenThaw
 // The localizer dies: every robot is held safe (the controller's estimate goes stale), and the
 // team resumes on its own once coopctl has restarted it. Then the simulator dies: coopctl
 // stops the team and says why, the recording stays readable, no process is left behind.
-TEST(Team, LocalizerLossHoldsTheTeamSafeUntilItIsBackAndASimulatorLossEndsTheRunCleanly) {
+/// One run of the test below: kill -9 the localizer, then the simulator. A hold or resumption
+/// that misses its bound after the Fast DDS shared-memory stall (support/shm_stall.hpp) returns
+/// kShmStall if `may_repeat`; any other miss is a failure.
+KillRun lose_the_localizer_then_the_simulator(bool may_repeat) {
   using Clock = std::chrono::steady_clock;
+  const ShmStallWatch watch;  // the observer's own port may be the stalled one
   const int domain = unique_domain();
   RealtimeStatusWatch obs(domain);
   const std::string out = "/tmp/coop-team-loc-" + std::to_string(getpid());
+  std::filesystem::remove_all(out);
   Process ctl({bin("agents/coopctl/coopctl"), "launch", scenario("paper_sim1_scheme2"), "--domain",
                std::to_string(domain), "--out", out, "--time-mode", "realtime", "--duration", "120",
                "--restart-delay", "1"});
   const auto wait_for = [&](auto pred, std::chrono::milliseconds timeout) {
     return obs.wait_for(pred, timeout);
   };
-  ASSERT_TRUE(wait_for(
-      [](const RealtimeStatusWatch::Seen& x) { return x.active == 4 && x.t > 3.0 && x.e_p < 0.01; },
-      120s))
-      << ctl.stdout_text() << ctl.stderr_text();
+  // A bound missed after the stall: the run is stopped and repeated; else false (judge it).
+  const auto repeat_after_stall = [&](const char* what) {
+    const std::string stalled = who_logged_the_stall(out, watch);
+    if (!may_repeat || stalled.empty()) return false;
+    std::printf("%s after the Fast DDS shared-memory mutex stall (logged by: %s); again\n", what,
+                stalled.c_str());
+    ctl.signal(SIGINT);
+    ctl.wait(60s);
+    return true;
+  };
+  if (!wait_for(
+          [](const RealtimeStatusWatch::Seen& x) {
+            return x.active == 4 && x.t > 3.0 && x.e_p < 0.01;
+          },
+          120s)) {
+    ADD_FAILURE() << "the task never ran over 4 UGVs\n" << ctl.stdout_text() << ctl.stderr_text();
+    return KillRun::kDone;
+  }
   const pid_t localizer = find_agent("localizer", domain);
-  ASSERT_GT(localizer, 0);
+  if (localizer <= 0) {
+    ADD_FAILURE() << "no localizer process";
+    return KillRun::kDone;
+  }
   const auto killed_at = Clock::now();
-  ASSERT_EQ(::kill(localizer, SIGKILL), 0);
-  ASSERT_TRUE(wait_for([](const RealtimeStatusWatch::Seen& x) { return (x.flags & 1u) != 0; }, 5s))
-      << "no safe hold after the localizer died";
+  if (::kill(localizer, SIGKILL) != 0) {
+    ADD_FAILURE() << "kill -9 of the localizer (pid " << localizer << ") failed";
+    return KillRun::kDone;
+  }
+  const bool held =
+      wait_for([](const RealtimeStatusWatch::Seen& x) { return (x.flags & 1u) != 0; }, 5s);
   const double hold_s = std::chrono::duration<double>(Clock::now() - killed_at).count();
-  ASSERT_TRUE(wait_for(
+  if ((!held || hold_s >= 1.0) && repeat_after_stall("the safe hold came late")) {
+    return KillRun::kShmStall;
+  }
+  if (!held) {
+    ADD_FAILURE() << "no safe hold after the localizer died";
+    return KillRun::kDone;
+  }
+  const bool resumed = wait_for(
       [](const RealtimeStatusWatch::Seen& x) {
         return (x.flags & 1u) == 0 && x.active == 4 && x.e_p < 0.01;
       },
-      30s))
-      << "the team did not resume after the localizer's restart";
+      30s);
+  if (!resumed && repeat_after_stall("the team did not resume")) {
+    return KillRun::kShmStall;
+  }
+  if (!resumed) {
+    ADD_FAILURE() << "the team did not resume after the localizer's restart";
+    return KillRun::kDone;
+  }
   const double resume_s = std::chrono::duration<double>(Clock::now() - killed_at).count();
   std::printf("localizer killed: safe hold after %.0f ms, resumed (|e_p| < 0.01) after %.2f s\n",
               1e3 * hold_s, resume_s);
   EXPECT_LT(hold_s, 1.0) << "the 0.2 s estimate timeout plus a cycle";
 
   const pid_t sim = find_agent("sim", domain);
-  ASSERT_GT(sim, 0);
-  ASSERT_EQ(::kill(sim, SIGKILL), 0);
+  if (sim <= 0 || ::kill(sim, SIGKILL) != 0) {
+    ADD_FAILURE() << "no simulator to kill -9 (pid " << sim << ")";
+    return KillRun::kDone;
+  }
   const auto rc = ctl.wait(30s);
-  ASSERT_TRUE(rc.has_value()) << "coopctl did not end the run";
+  if (!rc.has_value()) {
+    ADD_FAILURE() << "coopctl did not end the run";
+    return KillRun::kDone;
+  }
   EXPECT_EQ(*rc, 1);
   EXPECT_NE(ctl.stderr_text().find("the simulator failed"), std::string::npos) << ctl.stderr_text();
   EXPECT_TRUE(team_processes(domain).empty()) << "processes left behind";
   EXPECT_TRUE(std::filesystem::exists(out + "/report/summary.json")) << ctl.stdout_text();
+  return KillRun::kDone;
+}
+
+TEST(Team, LocalizerLossHoldsTheTeamSafeUntilItIsBackAndASimulatorLossEndsTheRunCleanly) {
+  // As the killed-UGV test: a run that meets the shared-memory stall is repeated once.
+  if (lose_the_localizer_then_the_simulator(true) == KillRun::kShmStall) {
+    lose_the_localizer_then_the_simulator(false);
+  }
 }
 
 // coopctl killed with -9: every process of its team exits on its own (parent-death signal).
