@@ -561,7 +561,10 @@ int launch(const std::string& scenario_path, LaunchOptions o, const std::string&
       if (e.name == "sim" && e.code == 0) {
         spdlog::info("simulator finished the scenario: stopping the team");
         stop.request();
-      } else if (!startup_checked && e.code != 0) {
+      } else if (!startup_checked && e.code != 0 &&
+                 !(e.code == coop::dds::kExitShmStuck && e.restarted)) {
+        // (A restartable agent whose shared memory got stuck is restarted on a fresh port, as
+        // it would be later in the run: below.)
         reason = e.name + " failed to start (exit " + std::to_string(e.code) + "): " + why;
         rc = 1;
         stop.request();

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <regex>
 #include <string>
 #include <thread>
@@ -84,6 +85,56 @@ TEST(CoopctlTools, ALaunchOnCpusThisMachineLacksStartsNothing) {
     logs += f.path().extension() == ".log" ? 1 : 0;
   }
   EXPECT_EQ(logs, 0U) << "a process was started";
+  std::filesystem::remove_all(out);
+}
+
+/// A build tree whose executables are the real ones, except the weighting broadcaster: its first
+/// start exits with `first_exit` (what an agent does whose shared memory is stuck at start), and
+/// the ones after run the real agent.
+std::string bin_dir_whose_weighting_first_exits(const std::string& dir, int first_exit) {
+  for (const char* exe : {"agents/recorder/coop_record", "agents/mission/coop_mission",
+                          "agents/localizer/coop_localizer", "agents/controller/coop_controller",
+                          "agents/uav/coop_uav", "agents/ugv/coop_ugv", "sim/app/coop_sim"}) {
+    const std::filesystem::path link = std::filesystem::path(dir) / exe;
+    std::filesystem::create_directories(link.parent_path());
+    std::filesystem::create_symlink(bin(exe), link);
+  }
+  const std::string script = dir + "/agents/weighting/coop_weighting";
+  std::filesystem::create_directories(dir + "/agents/weighting");
+  std::ofstream(script) << "#!/bin/sh\nif [ ! -e " << dir << "/started ]; then touch " << dir
+                        << "/started; echo 'stuck at start' >&2; exit " << first_exit
+                        << "; fi\nexec " << bin("agents/weighting/coop_weighting") << " \"$@\"\n";
+  std::filesystem::permissions(script, std::filesystem::perms::owner_all);
+  return dir;
+}
+
+// An agent whose shared memory is stuck exits 75 so that a restart gets it a fresh port; in the
+// team's first seconds too, coopctl restarts it instead of ending the run. Any other exit there
+// is a start-up failure.
+TEST(CoopctlTools, AnAgentStuckAtStartIsRestartedAndAnotherStartupFailureEndsTheRun) {
+  const std::string out = "/tmp/coop-stuck-" + std::to_string(getpid());
+  std::filesystem::remove_all(out);
+  const auto launch_with = [&](int first_exit) {
+    const std::string dir = out + "/exit" + std::to_string(first_exit);
+    return std::make_unique<Process>(std::vector<std::string>{
+        coopctl(), "launch",
+        std::string(COOP_SOURCE_DIR) + "/launch_scripts/scenarios/paper_sim1_scheme2.txtpb",
+        "--domain", std::to_string(unique_domain()), "--out", dir + "/run", "--bin-dir",
+        bin_dir_whose_weighting_first_exits(dir + "/bin", first_exit), "--duration", "3",
+        "--time-mode", "realtime", "--restart-delay", "0.5"});
+  };
+  auto stuck = launch_with(75);
+  auto failed = launch_with(1);
+  ASSERT_EQ(stuck->wait(90s).value_or(-1), 0) << stuck->stdout_text() << stuck->stderr_text();
+  const std::string restarted = stuck->stdout_text() + stuck->stderr_text();
+  EXPECT_NE(restarted.find("weighting exited with 75 (stuck at start); restarted"),
+            std::string::npos)
+      << restarted;
+  EXPECT_NE(restarted.find("simulator finished the scenario"), std::string::npos) << restarted;
+  ASSERT_EQ(failed->wait(90s).value_or(-1), 1) << failed->stdout_text() << failed->stderr_text();
+  const std::string ended = failed->stdout_text() + failed->stderr_text();
+  EXPECT_NE(ended.find("weighting failed to start (exit 1): stuck at start"), std::string::npos)
+      << ended;
   std::filesystem::remove_all(out);
 }
 
@@ -179,8 +230,14 @@ TEST(CoopctlTools, EchoHzMissionAndExportAgainstALiveTeam) {
   const pid_t victim = find_agent("controller", domain);
   ASSERT_GT(victim, 0);
   ASSERT_EQ(::kill(victim, SIGKILL), 0);
-  std::this_thread::sleep_for(3s);
-  std::tie(rc, text) = run({"mission", "show", "--domain", d});
+  // Asked until the restarted controller answers (restart delay 0.5 s, its start-up, and on a
+  // loaded machine possibly a second of the shared-memory stall the kill can leave).
+  const auto restarted_by = std::chrono::steady_clock::now() + 20s;
+  do {
+    std::this_thread::sleep_for(500ms);
+    std::tie(rc, text) = run({"mission", "show", "--domain", d});
+  } while (text.find("controller controller uses revision 2") == std::string::npos &&
+           std::chrono::steady_clock::now() < restarted_by);
   ASSERT_EQ(rc, 0) << text;
   EXPECT_NE(text.find("current mission revision 2"), std::string::npos) << text;
   EXPECT_NE(text.find("controller controller uses revision 2"), std::string::npos) << text;

@@ -667,14 +667,15 @@ TEST(ShmStall, AnAgentSaysOnceWhatTheMutexTimeoutMeans) {
 }
 
 // Fast DDS 2.9 on a shared-memory port stuck on a vanished segment (shm_reclaim.hpp) logs this
-// forever; the agent stops at the first one and exits 1, so that its restart policy gives it a
-// fresh participant id and port instead of leaving it deaf. (The wedge is acted on once per
-// process: ctest runs each of these cases in a process of its own.)
-TEST(ShmWedge, AnAgentWhoseSharedMemoryIsStuckStopsAndExitsOne) {
+// forever; the agent stops at the first one and exits kExitShmStuck (75), so that its restart
+// policy gives it a fresh participant id and port instead of leaving it deaf. (The wedge is acted
+// on once per process: ctest runs each of these cases in a process of its own.)
+TEST(ShmWedge, AnAgentWhoseSharedMemoryIsStuckStopsAndExitsSeventyFive) {
   const auto [rc, stopped] = run_agent_logging(
       "Error receiving data: No such file or directory - 0x1 (0x2)", std::chrono::seconds(10));
   EXPECT_TRUE(stopped) << "the wedge stopped the agent";
-  EXPECT_EQ(rc, 1);
+  EXPECT_EQ(rc, kExitShmStuck);
+  EXPECT_EQ(kExitShmStuck, 75);
 }
 
 TEST(ShmWedge, TheAgentStopsEvenWhenItsLogLevelHidesWarnings) {
@@ -682,7 +683,7 @@ TEST(ShmWedge, TheAgentStopsEvenWhenItsLogLevelHidesWarnings) {
       run_agent_logging("Error receiving data: No such file or directory - 0x1 (0x2)",
                         std::chrono::seconds(10), "error");
   EXPECT_TRUE(stopped);
-  EXPECT_EQ(rc, 1);
+  EXPECT_EQ(rc, kExitShmStuck);
 }
 
 TEST(ShmWedge, AnotherReceiveErrorDoesNotStopTheAgent) {

@@ -362,7 +362,8 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
   // Before any DDS thread exists (they inherit the block); armed on this thread once they do,
   // so SIGINT/SIGTERM need no thread of their own.
   runtime::SignalStopper stopper(stop, runtime::SignalStopper::Mode::kHandler);
-  // A shared-memory transport stuck for good (set_shm_wedge_handler): stop, and exit 1. Set
+  // A shared-memory transport stuck for good (set_shm_wedge_handler): stop, and exit
+  // kExitShmStuck. Set
   // before the participant exists, removed on every way out of here.
   std::atomic<bool> wedged{false};
   set_teardown_exit_code(0);
@@ -426,8 +427,9 @@ int AgentRunner::run(int argc, char** argv, const std::function<int(AgentContext
   if (wedged.load()) {
     spdlog::error(
         "stopped: this process's shared-memory transport was stuck (see the error above); exit "
-        "code 1, so that a restart gets a fresh participant id and port");
-    rc = 1;
+        "code {}, so that a restart gets a fresh participant id and port",
+        kExitShmStuck);
+    rc = kExitShmStuck;
   }
   const int sig = stopper.received_signal();
   spdlog::info("stopped{}{} (exit code {})", sig != 0 ? " on " : "", sig != 0 ? strsignal(sig) : "",

@@ -442,8 +442,9 @@ class SpdlogConsumer : public eprosima::fastdds::dds::LogConsumer {
       spdlog::error(
           "a shared-memory port of this process is stuck on a buffer whose segment is gone (Fast "
           "DDS 2.9 does not skip it): nothing more reaches it over shared memory. An agent stops "
-          "(exit code 1) so that its restart gets a fresh participant id and port; 'fastdds shm "
-          "clean' while no team runs removes such ports");
+          "(exit code {}) so that its restart gets a fresh participant id and port; 'fastdds shm "
+          "clean' while no team runs removes such ports",
+          kExitShmStuck);
       std::lock_guard<std::mutex> lock(g_wedge_mutex);
       if (g_wedge_handler) g_wedge_handler();
     }

@@ -211,8 +211,15 @@ bool is_shm_mutex_stall(const std::string& text);
 /// Called at most once per process, on Fast DDS's logging thread, when that log shows its
 /// shared-memory transport stuck for good: a port's listener on a buffer whose segment is gone,
 /// which Fast DDS 2.9 retries forever (shm_reclaim.hpp). Nothing reaches the process over shared
-/// memory any more; AgentRunner then stops the agent with exit code 1, so that a restart policy
-/// gives it a fresh participant id and port. Pass an empty function to remove the handler.
+/// memory any more; AgentRunner then stops the agent with exit code kExitShmStuck, so that a
+/// restart policy gives it a fresh participant id and port. Pass an empty function to remove the
+/// handler.
 void set_shm_wedge_handler(std::function<void()> handler);
+
+/// Exit code of an agent whose shared-memory transport got stuck (set_shm_wedge_handler):
+/// EX_TEMPFAIL, "try again". A restart gets it a fresh participant id and port, so a launcher
+/// restarts a restartable process that exits with it even during the team's start-up, where any
+/// other non-zero exit is a start-up failure that ends the run.
+inline constexpr int kExitShmStuck = 75;
 
 }  // namespace coop::dds

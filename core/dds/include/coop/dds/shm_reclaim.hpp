@@ -25,7 +25,7 @@
 ///    claim_participant_id() prefers the ids whose dead ports no live process maps, and removes
 ///    those port files before Fast DDS opens them: a fresh port has an empty queue. A port that a
 ///    live peer still maps is reused as before (deleting it would cut that peer off), last. If
-///    one of those is stuck all the same, the agent stops with exit code 1 at the first such
+///    one of those is stuck all the same, the agent stops with exit code 75 at the first such
 ///    line (set_shm_wedge_handler), so that a restart gets it a fresh id.
 /// Port files are therefore bounded by the ids (2 per id, 120 ids per domain; 63 on domain 232,
 /// whose higher ids' ports would pass 65535).
