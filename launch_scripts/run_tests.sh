@@ -50,6 +50,16 @@ fi
 
 # Fast DDS segments left by earlier killed runs must not disturb the process tests.
 fastdds shm clean >/dev/null 2>&1 || true
+# So must their ports: `fastdds shm clean` leaves the port files, and a port reused from a dead
+# process can start a test's agent deaf or late (README "Faults"). While no process maps Fast DDS
+# shared memory (no team runs on this machine), they and coop's participant-id locks go, so that
+# the run's agents claim fresh ids; the tests then cycle through a domain's 120 ids about once.
+if ! grep -qs '/dev/shm/fastrtps_' /proc/[0-9]*/maps; then
+  find /dev/shm -maxdepth 1 \( -name 'fastrtps_port*' -o -name 'sem.fastrtps_port*' \
+    -o -name 'coop_participant_d*.lock' \) -delete 2>/dev/null || true
+else
+  echo "== /dev/shm: Fast DDS ports left as they are (a process on this machine uses them)"
+fi
 
 echo "== coop tests (Release)"
 ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" --timeout 300

@@ -123,14 +123,15 @@ TEST(CoopctlTools, AnAgentStuckAtStartIsRestartedAndAnotherStartupFailureEndsThe
         bin_dir_whose_weighting_first_exits(dir + "/bin", first_exit), "--duration", "3",
         "--time-mode", "realtime", "--restart-delay", "0.5"});
   };
+  // One after the other: both on this process's domain.
   auto stuck = launch_with(75);
-  auto failed = launch_with(1);
   ASSERT_EQ(stuck->wait(90s).value_or(-1), 0) << stuck->stdout_text() << stuck->stderr_text();
   const std::string restarted = stuck->stdout_text() + stuck->stderr_text();
   EXPECT_NE(restarted.find("weighting exited with 75 (stuck at start); restarted"),
             std::string::npos)
       << restarted;
   EXPECT_NE(restarted.find("simulator finished the scenario"), std::string::npos) << restarted;
+  auto failed = launch_with(1);
   ASSERT_EQ(failed->wait(90s).value_or(-1), 1) << failed->stdout_text() << failed->stderr_text();
   const std::string ended = failed->stdout_text() + failed->stderr_text();
   EXPECT_NE(ended.find("weighting failed to start (exit 1): stuck at start"), std::string::npos)

@@ -73,6 +73,12 @@ class Commander {
     thread_.join();
   }
   std::uint64_t steps() const { return steps_.load(); }
+  /// Whether its command writers have matched at least this many readers each (the agents' ones
+  /// that consume its output of a tick: a reader matched only after tick 1's command was written
+  /// would never get it, and stall that tick until the lockstep timeout).
+  bool matched(int uav_readers, int ugv_readers) const {
+    return uav_matched_.load() >= uav_readers && ugv_matched_.load() >= ugv_readers;
+  }
 
  private:
   void run(int domain, bool lockstep) {
@@ -91,6 +97,18 @@ class Commander {
     dds::Writer<coop::UgvVelocityCommand> ugv(participant, dds::topics::kUgvVelocityCmd);
     driver.output(uav);
     driver.output(ugv);
+    // Counted on a thread of its own while the driver waits for the simulator's first tick.
+    std::thread counter([&] {
+      while (!stop_.requested()) {
+        uav_matched_.store(uav.matched());
+        ugv_matched_.store(ugv.matched());
+        stop_.wait_until(std::chrono::steady_clock::now() + std::chrono::milliseconds(10));
+      }
+    });
+    struct Join {
+      std::thread& t;
+      ~Join() { t.join(); }
+    } join{counter};
     coop::UavVelocityCommand u;
     coop::UgvVelocityCommand g;
     driver.run([&](double t) {
@@ -112,6 +130,8 @@ class Commander {
 
   runtime::StopFlag stop_;
   std::atomic<std::uint64_t> steps_{0};
+  std::atomic<int> uav_matched_{0};
+  std::atomic<int> ugv_matched_{0};
   std::thread thread_;
 };
 
@@ -171,6 +191,12 @@ TeamRun run_lockstep_team(const std::string& scenario, bool ideal, const std::st
   Process ugv1(agent({bin("agents/ugv/coop_ugv"), "--id", "1", "--x", "0.5", "--y", "0"}));
   Process ugv2(agent(
       {bin("agents/ugv/coop_ugv"), "--id", "2", "--x", "-0.5", "--y", "0.3", "--heading", "1.0"}));
+  // The simulator last, once the agents hear the commander, as coopctl launch starts it last.
+  const auto heard_by = std::chrono::steady_clock::now() + 30s;
+  while (!commander.matched(1, 2) && std::chrono::steady_clock::now() < heard_by) {
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_TRUE(commander.matched(1, 2)) << "the agents' command readers never matched";
   Process sim({bin("sim/app/coop_sim"), "--domain", d, "--time-mode", "lockstep", "--scenario",
                scenario, "--duration", "3", "--lockstep-agents",
                "commander,uav,ugv_1,ugv_2,truth_dump"});
