@@ -243,6 +243,47 @@ TEST(RobotAgents, DynamicLockstepTeamRunsAreBitIdentical) {
   EXPECT_NE(a.logs.find("contacts 0"), std::string::npos) << a.logs;
 }
 
+// An agent may announce itself before its clock reader is matched to the simulator's clock
+// writer, and then miss tick 1 (the clock is volatile). The simulator sends an unacknowledged
+// tick again, so that such an agent takes part from the next re-send instead of the team waiting
+// out the lockstep timeout. The probe here hears the clock only 0.6 s after announcing itself.
+TEST(SimLockstep, ATickIsSentAgainToAnAgentThatHeardTheClockOnlyAfterIt) {
+  const int domain = unique_domain();
+  dds::Participant participant(dds::ParticipantOptions{domain, "", "", "late_probe"});
+  participant.set_endpoint_profile_suffix("_lockstep");
+  dds::Writer<coop::StepDone> done(participant, dds::topics::kStepDone);
+  const auto acknowledge = [&](std::uint64_t tick) {
+    coop::StepDone d;
+    d.agent("late_probe");
+    d.tick(tick);
+    done.write(d);
+  };
+  Process sim({bin("sim/app/coop_sim"), "--domain", std::to_string(domain), "--time-mode",
+               "lockstep", "--scenario", write_file("late", kIdeal), "--duration", "0.3",
+               "--lockstep-agents", "late_probe"});
+  const auto started_by = std::chrono::steady_clock::now() + 30s;
+  while (sim.stdout_text().find("every agent is here") == std::string::npos &&
+         std::chrono::steady_clock::now() < started_by && sim.running()) {
+    acknowledge(0);  // the announcement
+    std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_NE(sim.stdout_text().find("every agent is here"), std::string::npos)
+      << sim.stdout_text() << sim.stderr_text();
+  std::this_thread::sleep_for(600ms);  // tick 1 goes out meanwhile, and is missed
+  std::atomic<std::uint64_t> last_tick{0};
+  dds::Reader<coop::SimClock> clock(
+      participant, dds::topics::kSimClock,
+      [&](const coop::SimClock& c, const eprosima::fastdds::dds::SampleInfo&) {
+        last_tick.store(c.tick());
+        acknowledge(c.tick());
+      });
+  ASSERT_EQ(sim.wait(30s).value_or(-1), 0) << sim.stdout_text() << sim.stderr_text();
+  const std::string out = sim.stdout_text();
+  EXPECT_EQ(out.find("no StepDone from late_probe"), std::string::npos) << out;
+  EXPECT_NE(out.find("lockstep: a tick's clock was sent again"), std::string::npos) << out;
+  EXPECT_EQ(last_tick.load(), 30u) << "every tick of 0.3 s at 100 Hz reached the probe";
+}
+
 TEST(RobotAgents, IdealKinematicsLockstepTeamRunsAreBitIdenticalAndForwardTheCommands) {
   const std::string scenario = write_file("ideal", kIdeal);
   const TeamRun a = run_lockstep_team(scenario, true, "ideal-a");
