@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iterator>
 #include <mutex>
+#include <sstream>
 #include <thread>
 #include <vector>
 
@@ -175,31 +176,39 @@ TEST(Team, PaperSim2InLockstepReproducesThePaper) {
   EXPECT_GT(obs.min_clearance(), 0.0);
 }
 
-/// Runs paper_sim1 with the given scheme; returns (fitted log-slope of |e_p|, mean |v_A|).
+/// Runs paper_sim1 with the given scheme; returns (fitted log-slope of |e_p|, mean |v_A|), from
+/// the run's report (`report/task.dat`, made from the recording: the recorder takes part in the
+/// lockstep, so it has every cycle; a reader of the live run may match after the first cycles,
+/// where |v_A| is largest).
 std::pair<double, double> run_sim1(const std::string& scenario_name) {
   const int domain = unique_domain();
-  Observer obs(domain);
   const std::string out = "/tmp/coop-team-" + scenario_name + "-" + std::to_string(getpid());
+  std::filesystem::remove_all(out);
   Process ctl({bin("agents/coopctl/coopctl"), "launch", scenario(scenario_name), "--domain",
                std::to_string(domain), "--out", out});
   const auto rc = ctl.wait(300s);
   EXPECT_EQ(rc.value_or(-1), 0) << ctl.stdout_text() << ctl.stderr_text();
-  const auto s = obs.samples();
+  std::ifstream task(out + "/report/task.dat");
   double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, speed = 0;
   std::size_t cycles = 0;
-  for (const auto& x : s) {
-    if (x.active != 4) continue;
+  for (std::string line; std::getline(task, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    // t e_p_norm e_p0 e_p1 e_p2 e_s_norm w_g v_a_norm active ...
+    std::istringstream row(line);
+    double t = 0, e_p = 0, skip = 0, v_a = 0, active = 0;
+    row >> t >> e_p >> skip >> skip >> skip >> skip >> skip >> v_a >> active;
+    if (!row || active != 4) continue;
     ++cycles;
-    speed += x.v_a;
-    if (x.t > 1.0 && x.t < 8.0 && x.e_p > 0.0) {
+    speed += v_a;
+    if (t > 1.0 && t < 8.0 && e_p > 0.0) {
       n += 1;
-      sx += x.t;
-      sy += std::log(x.e_p);
-      sxx += x.t * x.t;
-      sxy += x.t * std::log(x.e_p);
+      sx += t;
+      sy += std::log(e_p);
+      sxx += t * t;
+      sxy += t * std::log(e_p);
     }
   }
-  EXPECT_GT(n, 100) << "too few task cycles observed";
+  EXPECT_GT(n, 100) << "too few task cycles in " << out << "/report/task.dat";
   const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
   return {slope, cycles > 0 ? speed / static_cast<double>(cycles) : 0.0};
 }

@@ -13,8 +13,9 @@
 ///  4. The simulator waits for StepDone{k} of every live lockstep agent and for their marked
 ///     commands, applies them and advances one tick. While an agent has not acknowledged tick k,
 ///     it sends SimClock{k} again every 250 ms (an agent may announce itself before its clock
-///     reader is matched, and the clock is volatile); agents skip a tick they have seen. An agent silent for --lockstep-timeout is
-///     dropped; it (or its restarted process) rejoins once it acknowledges the previous tick.
+///     reader is matched, and the clock is volatile); agents skip a tick they have seen. An
+///     agent silent for --lockstep-timeout is dropped; it (or its restarted process) rejoins
+///     once it acknowledges the previous tick.
 /// Delivery order across topics is not guaranteed by DDS; the marks make the outcome
 /// independent of it, so a lockstep run is deterministic. Every wait has a timeout
 /// (--lockstep-timeout), logged and counted, so a dead peer cannot hang the team.
