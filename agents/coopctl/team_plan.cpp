@@ -69,12 +69,24 @@ std::vector<int> first_matches(const std::vector<ProcessSpec>& plan,
   return match;
 }
 
+namespace {
+/// The value of the last `flag` in `argv`: nullptr without one; `missing` is set when the flag
+/// is the last word.
+const std::string* last_flag_value(const std::vector<std::string>& argv, const std::string& flag,
+                                   bool* missing) {
+  const auto at = std::find(argv.rbegin(), argv.rend(), flag);
+  *missing = at == argv.rbegin() && at != argv.rend();
+  return at == argv.rend() || *missing ? nullptr : &*(at - 1);
+}
+}  // namespace
+
 std::string rt_priority_refusal(const std::vector<std::string>& argv,
                                 const std::function<std::string(int)>& can_set) {
-  const auto flag = std::find(argv.rbegin(), argv.rend(), std::string("--rt-priority"));
-  if (flag == argv.rend()) return "";
-  if (flag == argv.rbegin()) return "--rt-priority without a value";
-  const std::string& text = *(flag - 1);
+  bool missing = false;
+  const std::string* value = last_flag_value(argv, "--rt-priority", &missing);
+  if (missing) return "--rt-priority without a value";
+  if (value == nullptr) return "";
+  const std::string& text = *value;
   int priority = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), priority);
   if (ec != std::errc() || end != text.data() + text.size()) {
@@ -87,13 +99,13 @@ std::string rt_priority_refusal(const std::vector<std::string>& argv,
 
 std::string cpus_refusal(const std::vector<std::string>& argv,
                          const std::function<std::string(const std::string&)>& can_use) {
-  const auto flag = std::find(argv.rbegin(), argv.rend(), std::string("--cpus"));
-  if (flag == argv.rend()) return "";
-  if (flag == argv.rbegin()) return "--cpus without a value";
-  const std::string& text = *(flag - 1);
-  const std::string why = can_use(text);
+  bool missing = false;
+  const std::string* value = last_flag_value(argv, "--cpus", &missing);
+  if (missing) return "--cpus without a value";
+  if (value == nullptr) return "";
+  const std::string why = can_use(*value);
   if (why.empty()) return "";
-  return "--cpus " + text + ", which this process may not use here: " + why;
+  return "--cpus " + *value + ", which this process may not use here: " + why;
 }
 
 std::string scheduling_refusal(const std::vector<std::string>& argv,

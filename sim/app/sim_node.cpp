@@ -585,8 +585,9 @@ int SimNode::run_lockstep() {
       for (auto it = active.begin(); it != active.end();) {
         const std::string& a = *it;
         const auto acked = [&] { return ctx_.stop_requested() || done_[a].count(tick_) != 0; };
-        bool got = done_cv_.wait_until(lock, std::min(deadline, next_resend), acked);
-        while (!got && std::chrono::steady_clock::now() < deadline) {
+        bool got = false;
+        while (!(got = done_cv_.wait_until(lock, std::min(deadline, next_resend), acked)) &&
+               std::chrono::steady_clock::now() < deadline) {
           // The tick again, for an agent whose clock reader was matched only after the tick's
           // first write (the clock is volatile: it would never get that one, and the team would
           // wait out the timeout). Agents skip a tick they have already seen.
@@ -595,7 +596,6 @@ int SimNode::run_lockstep() {
           lock.lock();
           ++clock_resends_;
           next_resend = std::chrono::steady_clock::now() + kClockResendEvery;
-          got = done_cv_.wait_until(lock, std::min(deadline, next_resend), acked);
         }
         if (ctx_.stop_requested()) {
           break;

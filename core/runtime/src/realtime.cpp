@@ -140,33 +140,49 @@ std::vector<int> available_cpus() {
   return cpus.empty() ? cpus_of_this_thread() : cpus;
 }
 
-std::string can_use_cpus(const std::string& text) {
+namespace {
+
+/// The CPUs of `text` (sorted), or why they cannot be had: its parse error, or the first CPU this
+/// process may not run on.
+std::vector<int> usable_cpus(const std::string& text, std::string* why) {
   std::vector<int> wanted;
   try {
     wanted = parse_cpu_list(text);
   } catch (const std::invalid_argument& e) {
-    return e.what();
+    *why = e.what();
+    return {};
   }
   const std::vector<int> available = available_cpus();
   for (const int cpu : wanted) {
     if (!std::binary_search(available.begin(), available.end(), cpu)) {
-      return "CPU " + std::to_string(cpu) +
+      *why = "CPU " + std::to_string(cpu) +
              " is not one this process may run on here (it may: " + cpu_list_text(available) + ")";
+      return {};
     }
   }
-  return "";
+  return wanted;
+}
+
+}  // namespace
+
+std::string can_use_cpus(const std::string& text) {
+  std::string why;
+  usable_cpus(text, &why);
+  return why;
 }
 
 std::string set_cpu_affinity(const std::string& text) {
   if (text.empty()) {
     return "";
   }
-  if (std::string why = can_use_cpus(text); !why.empty()) {
+  std::string why;
+  const std::vector<int> cpus = usable_cpus(text, &why);
+  if (!why.empty()) {
     return why;
   }
   cpu_set_t set;
   CPU_ZERO(&set);
-  for (const int cpu : parse_cpu_list(text)) CPU_SET(cpu, &set);
+  for (const int cpu : cpus) CPU_SET(cpu, &set);
   if (sched_setaffinity(0, sizeof(set), &set) != 0) {
     return "CPUs " + text + ": " + std::strerror(errno);
   }
