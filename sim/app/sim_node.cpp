@@ -47,8 +47,6 @@ constexpr double kShortestAgentStaleS = 0.05;  // the UAV agent's IMU timeout (a
 // Real time: ticks late by up to this much (the process was descheduled on a loaded machine) run
 // at once to keep sim time on the wall clock; a longer lag restarts the schedule (an overrun).
 constexpr double kRealtimeCatchUpS = 0.1;
-// Lockstep: a tick not acknowledged by every agent within this long is sent again.
-constexpr std::chrono::milliseconds kClockResendEvery{250};
 
 }  // namespace
 
@@ -567,7 +565,6 @@ int SimNode::run_lockstep() {
     // rejoins once it acknowledges the previous tick: that proves it hears the clock again, so
     // an agent that can announce itself but receives nothing never stalls the team again.
     const auto deadline = std::chrono::steady_clock::now() + timeout;
-    auto next_resend = std::chrono::steady_clock::now() + kClockResendEvery;
     {
       std::unique_lock<std::mutex> lock(done_mutex_);
       for (const std::string& a : options_.lockstep_agents) {
@@ -585,18 +582,7 @@ int SimNode::run_lockstep() {
       for (auto it = active.begin(); it != active.end();) {
         const std::string& a = *it;
         const auto acked = [&] { return ctx_.stop_requested() || done_[a].count(tick_) != 0; };
-        bool got = false;
-        while (!(got = done_cv_.wait_until(lock, std::min(deadline, next_resend), acked)) &&
-               std::chrono::steady_clock::now() < deadline) {
-          // The tick again, for an agent whose clock reader was matched only after the tick's
-          // first write (the clock is volatile: it would never get that one, and the team would
-          // wait out the timeout). Agents skip a tick they have already seen.
-          lock.unlock();
-          publish_clock(tick_, !done, marks);
-          lock.lock();
-          ++clock_resends_;
-          next_resend = std::chrono::steady_clock::now() + kClockResendEvery;
-        }
+        const bool got = done_cv_.wait_until(lock, deadline, acked);
         if (ctx_.stop_requested()) {
           break;
         }
@@ -626,12 +612,6 @@ int SimNode::run_lockstep() {
       spdlog::warn("lockstep tick {}: {} command sample(s) never arrived", tick_, missing.size());
     }
     end_tick(ticks_since_status, status_every, done);
-  }
-  if (clock_resends_ > 0) {
-    spdlog::info(
-        "lockstep: a tick's clock was sent again {} time(s), for an agent that had not "
-        "acknowledged it within {} ms",
-        clock_resends_, kClockResendEvery.count());
   }
   return 0;
 }

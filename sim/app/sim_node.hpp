@@ -100,7 +100,6 @@ class SimNode {
   std::vector<std::pair<std::string, std::string>> lockstep_events_;
   std::unique_ptr<dds::Writer<coop::TeamEvent>> events_;
   std::uint64_t lockstep_timeouts_ = 0;
-  std::uint64_t clock_resends_ = 0;  ///< lockstep ticks sent again (run_lockstep)
 
   std::unique_ptr<dds::Writer<coop::Imu>> imu_;
   std::unique_ptr<dds::Writer<coop::Altimeter>> altimeter_;

@@ -107,6 +107,36 @@ TEST(QosSettingsDds, ExplicitDeadlineBestEffortAndTheLockstepVariants) {
   EXPECT_EQ(seconds(detail::writer_qos(p, topics::kCamera.info, {}).deadline().period), -1.0);
 }
 
+// Every topic a lockstep tick carries is reliable and transient local in lockstep at both ends
+// (a reader matched after a tick's sample was written still gets it: an agent announces itself
+// before its readers are matched), and stays volatile in real time, where a late sample is
+// worth nothing.
+TEST(QosSettingsDds, EveryLockstepDataTopicIsReliableAndTransientLocalAndOnlyInLockstep) {
+  const auto realtime_owner = make("qos_rt_durability", "");
+  const auto lockstep_owner = make("qos_ls_durability", "");
+  lockstep_owner->set_endpoint_profile_suffix("_lockstep");
+  int checked = 0;
+  for (const TopicInfo& info : all_topics()) {
+    if (info.qos != "stream" && info.qos != "command" && info.qos != "actuator" &&
+        info.qos != "presence") {
+      continue;
+    }
+    SCOPED_TRACE(std::string(info.name));
+    const auto w = detail::writer_qos(*lockstep_owner, info, {});
+    const auto r = detail::reader_qos(*lockstep_owner, info, {});
+    EXPECT_EQ(w.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+    EXPECT_EQ(r.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+    EXPECT_EQ(w.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+    EXPECT_EQ(r.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+    EXPECT_EQ(detail::writer_qos(*realtime_owner, info, {}).durability().kind,
+              fdds::VOLATILE_DURABILITY_QOS);
+    EXPECT_EQ(detail::reader_qos(*realtime_owner, info, {}).durability().kind,
+              fdds::VOLATILE_DURABILITY_QOS);
+    ++checked;
+  }
+  EXPECT_GE(checked, 15) << "the clock, the sensors, the commands, the estimates, the terms";
+}
+
 TEST(QosSettingsDds, SameSettingsAtBothEndsExchangeSamples) {
   const auto a_owner = make("qos_same_a", "reliability=reliable,depth=8,lease_ms=500");
   Participant& a = *a_owner;

@@ -8,10 +8,12 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <fstream>
 #include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <sstream>
 #include <string>
@@ -244,10 +246,11 @@ TEST(RobotAgents, DynamicLockstepTeamRunsAreBitIdentical) {
 }
 
 // An agent may announce itself before its clock reader is matched to the simulator's clock
-// writer, and then miss tick 1 (the clock is volatile). The simulator sends an unacknowledged
-// tick again, so that such an agent takes part from the next re-send instead of the team waiting
-// out the lockstep timeout. The probe here hears the clock only 0.6 s after announcing itself.
-TEST(SimLockstep, ATickIsSentAgainToAnAgentThatHeardTheClockOnlyAfterIt) {
+// writer, and the simulator then writes tick 1 before that reader exists for it. The lockstep
+// variants of the stream profiles are transient local, so the reader gets the tick when it
+// matches, and the agent takes part from tick 1 instead of being dropped after the lockstep
+// timeout. The probe here hears the clock only 0.6 s after announcing itself.
+TEST(SimLockstep, AnAgentWhoseClockReaderMatchesAfterTickOneStillGetsEveryTick) {
   const int domain = unique_domain();
   dds::Participant participant(dds::ParticipantOptions{domain, "", "", "late_probe"});
   participant.set_endpoint_profile_suffix("_lockstep");
@@ -269,7 +272,7 @@ TEST(SimLockstep, ATickIsSentAgainToAnAgentThatHeardTheClockOnlyAfterIt) {
   }
   ASSERT_NE(sim.stdout_text().find("every agent is here"), std::string::npos)
       << sim.stdout_text() << sim.stderr_text();
-  std::this_thread::sleep_for(600ms);  // tick 1 goes out meanwhile, and is missed
+  std::this_thread::sleep_for(600ms);  // tick 1 goes out meanwhile
   std::atomic<std::uint64_t> last_tick{0};
   dds::Reader<coop::SimClock> clock(
       participant, dds::topics::kSimClock,
@@ -280,8 +283,86 @@ TEST(SimLockstep, ATickIsSentAgainToAnAgentThatHeardTheClockOnlyAfterIt) {
   ASSERT_EQ(sim.wait(30s).value_or(-1), 0) << sim.stdout_text() << sim.stderr_text();
   const std::string out = sim.stdout_text();
   EXPECT_EQ(out.find("no StepDone from late_probe"), std::string::npos) << out;
-  EXPECT_NE(out.find("lockstep: a tick's clock was sent again"), std::string::npos) << out;
   EXPECT_EQ(last_tick.load(), 30u) << "every tick of 0.3 s at 100 Hz reached the probe";
+}
+
+// The same gap for a tick's data: an agent may announce itself before its input readers are
+// matched to the simulator's writers, and tick 1's ground truth is then written before the
+// agent's reader exists for the simulator. Transient local again: the reader gets it when it
+// matches, and the agent acknowledges tick 1 instead of being dropped. The probe here
+// creates its ground-truth reader 0.6 s after the simulator sent tick 1, and acknowledges a tick
+// only once it holds the tick's marked ground-truth sample, as StepDriver does.
+TEST(SimLockstep, AnAgentWhoseInputReaderMatchesAfterTickOneStillGetsItsMarkedSample) {
+  const int domain = unique_domain();
+  dds::Participant participant(dds::ParticipantOptions{domain, "", "", "late_input"});
+  participant.set_endpoint_profile_suffix("_lockstep");
+  dds::Writer<coop::StepDone> done(participant, dds::topics::kStepDone);
+  const auto acknowledge = [&](std::uint64_t tick) {
+    coop::StepDone d;
+    d.agent("late_input");
+    d.tick(tick);
+    done.write(d);
+  };
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::map<std::uint64_t, std::vector<runtime::Mark>> ticks;
+  dds::Reader<coop::SimClock> clock(
+      participant, dds::topics::kSimClock,
+      [&](const coop::SimClock& c, const eprosima::fastdds::dds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        ticks.emplace(c.tick(), dds::to_marks(c.marks()));
+        cv.notify_all();
+      });
+  Process sim({bin("sim/app/coop_sim"), "--domain", std::to_string(domain), "--time-mode",
+               "lockstep", "--scenario", write_file("late-input", kIdeal), "--duration", "0.3",
+               "--lockstep-agents", "late_input"});
+  const auto started_by = std::chrono::steady_clock::now() + 30s;
+  const auto tick_one_sent = [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return ticks.count(1) != 0;
+  };
+  while (!tick_one_sent() && std::chrono::steady_clock::now() < started_by && sim.running()) {
+    acknowledge(0);  // the announcement
+    std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_TRUE(tick_one_sent()) << sim.stdout_text() << sim.stderr_text();
+  std::this_thread::sleep_for(600ms);
+  const auto truth_marks = std::make_shared<runtime::MarkTable>();
+  dds::Reader<coop::GroundTruth> truth(
+      participant, dds::topics::kGroundTruth,
+      [](const coop::GroundTruth&, const eprosima::fastdds::dds::SampleInfo&) {});
+  truth.set_mark_table(truth_marks);
+  const std::string truth_topic(dds::topics::kGroundTruth.info.name);
+  const auto is_truth = [&](const runtime::Mark& m) { return m.topic == truth_topic; };
+  runtime::StopFlag never;
+  std::uint64_t acknowledged = 0;
+  std::uint64_t missed = 0;
+  while (sim.running() && acknowledged < 30) {
+    std::vector<runtime::Mark> marks;
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      cv.wait_for(lock, 100ms, [&] { return ticks.count(acknowledged + 1) != 0; });
+      const auto it = ticks.find(acknowledged + 1);
+      if (it == ticks.end()) {
+        continue;
+      }
+      marks = it->second;
+    }
+    ASSERT_TRUE(std::any_of(marks.begin(), marks.end(), is_truth)) << "tick marks its truth";
+    if (!truth_marks->wait(marks, is_truth, std::chrono::steady_clock::now() + 3s, never)) {
+      ++missed;  // the simulator has dropped the probe by now: follow it to its newest tick
+      std::lock_guard<std::mutex> lock(mutex);
+      acknowledged = ticks.rbegin()->first;
+      acknowledge(acknowledged);
+      continue;
+    }
+    acknowledge(++acknowledged);
+  }
+  ASSERT_EQ(sim.wait(30s).value_or(-1), 0) << sim.stdout_text() << sim.stderr_text();
+  const std::string out = sim.stdout_text();
+  EXPECT_EQ(missed, 0u) << "tick 1's ground truth reached the reader created after it";
+  EXPECT_EQ(out.find("no StepDone from late_input"), std::string::npos) << out;
+  EXPECT_EQ(acknowledged, 30u) << out;
 }
 
 TEST(RobotAgents, IdealKinematicsLockstepTeamRunsAreBitIdenticalAndForwardTheCommands) {

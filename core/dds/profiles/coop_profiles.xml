@@ -49,7 +49,9 @@
               volatile, keep last 1, MANUAL_BY_TOPIC liveliness 2 s (written every 0.5 s).
   With - -time-mode lockstep, a profile X_lockstep (if present) replaces X: stream_lockstep,
   command_lockstep, actuator_lockstep and presence_lockstep are reliable with deeper histories so that no sample
-  of a tick is lost. presence_lockstep keeps MANUAL_BY_TOPIC liveliness but with a 10 s lease:
+  of a tick is lost, and transient local: an agent announces itself before its readers are matched,
+  so the simulator (or an upstream agent) may write a tick's samples before the match; a reader
+  that matches late still gets them instead of waiting out the lockstep timeout. presence_lockstep keeps MANUAL_BY_TOPIC liveliness but with a 10 s lease:
   in lockstep the wall clock stalls whenever the simulator waits for a slow or dead agent (up to
   - -lockstep-timeout, 2 s by default), during which no agent writes, so a short lease would drop
   live writers. In lockstep it is sim-time staleness (the controller's - -alive-timeout) that
@@ -529,7 +531,8 @@
     </data_reader>
 
     <!-- Lockstep variants: used instead of X when a process runs with - -time-mode lockstep
-         (both ends do), so that no sample of a tick can be dropped or overwritten. -->
+         (both ends do), so that no sample of a tick can be dropped or overwritten, nor missed
+         by a reader matched after it was written (transient local; see the header). -->
     <data_writer profile_name="stream_lockstep">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
@@ -542,7 +545,7 @@
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
@@ -558,7 +561,7 @@
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
@@ -574,7 +577,7 @@
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
@@ -595,7 +598,7 @@
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
@@ -617,7 +620,7 @@
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <ownership><kind>SHARED</kind></ownership>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
@@ -638,7 +641,7 @@
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <ownership><kind>SHARED</kind></ownership>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
@@ -661,7 +664,7 @@
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration><sec>10</sec></lease_duration>
@@ -681,7 +684,7 @@
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration><sec>10</sec></lease_duration>

@@ -221,7 +221,7 @@ void StepDriver::run_lockstep(const std::function<void(double)>& step) {
       ticks_queue_.pop_front();
     }
     if (tick.tick <= last_tick) {
-      continue;  // a repeated tick (the simulator re-sends while waiting)
+      continue;  // a tick already seen (transient-local history replayed at a late match)
     }
     last_tick = tick.tick;
     std::vector<runtime::Mark> required = tick.marks;

@@ -11,11 +11,12 @@
 ///     for agents named in --lockstep-after, their StepDone{k} and its marks), runs its step if
 ///     one is due at the tick's sim time, publishes its outputs, then StepDone{k, marks}.
 ///  4. The simulator waits for StepDone{k} of every live lockstep agent and for their marked
-///     commands, applies them and advances one tick. While an agent has not acknowledged tick k,
-///     it sends SimClock{k} again every 250 ms (an agent may announce itself before its clock
-///     reader is matched, and the clock is volatile); agents skip a tick they have seen. An
-///     agent silent for --lockstep-timeout is dropped; it (or its restarted process) rejoins
-///     once it acknowledges the previous tick.
+///     commands, applies them and advances one tick. An agent silent for --lockstep-timeout is
+///     dropped; it (or its restarted process) rejoins once it acknowledges the previous tick.
+/// An agent may announce itself before its readers are matched to their writers, so a tick's
+/// clock or marked samples may be written before a reader exists for its writer. Every lockstep
+/// QoS variant is transient local: such a reader gets them when it matches (a late joiner gets
+/// the last few ticks' samples; the newest tick wins, an older one is skipped).
 /// Delivery order across topics is not guaranteed by DDS; the marks make the outcome
 /// independent of it, so a lockstep run is deterministic. Every wait has a timeout
 /// (--lockstep-timeout), logged and counted, so a dead peer cannot hang the team.
