@@ -236,8 +236,10 @@ TEST(TeamPlan, EveryShippedScenarioPlansAndLowLatencySchedulesTheChain) {
       const bool chain = p.role == "sim" || p.role == "localizer" || p.role == "controller" ||
                          p.role == "ugv" || p.role == "uav";
       EXPECT_EQ(has(p, "--rt-priority", "20"), chain) << p.name;
-      // The simulator, the localizer and the controller share a CPU; the UGV agents take either.
-      const bool first_hops = p.role == "sim" || p.role == "localizer" || p.role == "controller";
+      // The simulator, the localizer and the controller share a CPU with the recorder, which
+      // reads their every sample; the UGV agents take either CPU.
+      const bool first_hops = p.role == "sim" || p.role == "localizer" || p.role == "controller" ||
+                              p.role == "recorder";
       if (p.role == "ugv") {
         EXPECT_EQ(std::find(p.argv.begin(), p.argv.end(), "--cpus"), p.argv.end()) << p.name;
       } else {
