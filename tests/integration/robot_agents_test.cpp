@@ -245,25 +245,51 @@ TEST(RobotAgents, DynamicLockstepTeamRunsAreBitIdentical) {
   EXPECT_NE(a.logs.find("contacts 0"), std::string::npos) << a.logs;
 }
 
+/// A lockstep agent played by the test: a participant with the lockstep profiles that
+/// acknowledges ticks on coop/sim/step_done under `name`, and a simulator run of 0.3 s (30 ticks)
+/// that waits for it.
+struct LockstepProbe {
+  explicit LockstepProbe(const std::string& probe_name)
+      : name(probe_name),
+        domain(unique_domain()),
+        participant(dds::ParticipantOptions{domain, "", "", probe_name}) {
+    participant.set_endpoint_profile_suffix("_lockstep");
+    done = std::make_unique<dds::Writer<coop::StepDone>>(participant, dds::topics::kStepDone);
+  }
+  void acknowledge(std::uint64_t tick) {
+    coop::StepDone d;
+    d.agent(name);
+    d.tick(tick);
+    done->write(d);
+  }
+  std::vector<std::string> sim_command() const {
+    return {bin("sim/app/coop_sim"),
+            "--domain",
+            std::to_string(domain),
+            "--time-mode",
+            "lockstep",
+            "--scenario",
+            write_file(name, kIdeal),
+            "--duration",
+            "0.3",
+            "--lockstep-agents",
+            name};
+  }
+  std::string name;
+  int domain;
+  dds::Participant participant;
+  std::unique_ptr<dds::Writer<coop::StepDone>> done;
+};
+
 // An agent may announce itself before its clock reader is matched to the simulator's clock
 // writer, and the simulator then writes tick 1 before that reader exists for it. The lockstep
 // variants of the stream profiles are transient local, so the reader gets the tick when it
 // matches, and the agent takes part from tick 1 instead of being dropped after the lockstep
 // timeout. The probe here hears the clock only 0.6 s after announcing itself.
 TEST(SimLockstep, AnAgentWhoseClockReaderMatchesAfterTickOneStillGetsEveryTick) {
-  const int domain = unique_domain();
-  dds::Participant participant(dds::ParticipantOptions{domain, "", "", "late_probe"});
-  participant.set_endpoint_profile_suffix("_lockstep");
-  dds::Writer<coop::StepDone> done(participant, dds::topics::kStepDone);
-  const auto acknowledge = [&](std::uint64_t tick) {
-    coop::StepDone d;
-    d.agent("late_probe");
-    d.tick(tick);
-    done.write(d);
-  };
-  Process sim({bin("sim/app/coop_sim"), "--domain", std::to_string(domain), "--time-mode",
-               "lockstep", "--scenario", write_file("late", kIdeal), "--duration", "0.3",
-               "--lockstep-agents", "late_probe"});
+  LockstepProbe probe("late_probe");
+  const auto acknowledge = [&](std::uint64_t tick) { probe.acknowledge(tick); };
+  Process sim(probe.sim_command());
   const auto started_by = std::chrono::steady_clock::now() + 30s;
   while (sim.stdout_text().find("every agent is here") == std::string::npos &&
          std::chrono::steady_clock::now() < started_by && sim.running()) {
@@ -275,7 +301,7 @@ TEST(SimLockstep, AnAgentWhoseClockReaderMatchesAfterTickOneStillGetsEveryTick) 
   std::this_thread::sleep_for(600ms);  // tick 1 goes out meanwhile
   std::atomic<std::uint64_t> last_tick{0};
   dds::Reader<coop::SimClock> clock(
-      participant, dds::topics::kSimClock,
+      probe.participant, dds::topics::kSimClock,
       [&](const coop::SimClock& c, const eprosima::fastdds::dds::SampleInfo&) {
         last_tick.store(c.tick());
         acknowledge(c.tick());
@@ -293,29 +319,19 @@ TEST(SimLockstep, AnAgentWhoseClockReaderMatchesAfterTickOneStillGetsEveryTick) 
 // creates its ground-truth reader 0.6 s after the simulator sent tick 1, and acknowledges a tick
 // only once it holds the tick's marked ground-truth sample, as StepDriver does.
 TEST(SimLockstep, AnAgentWhoseInputReaderMatchesAfterTickOneStillGetsItsMarkedSample) {
-  const int domain = unique_domain();
-  dds::Participant participant(dds::ParticipantOptions{domain, "", "", "late_input"});
-  participant.set_endpoint_profile_suffix("_lockstep");
-  dds::Writer<coop::StepDone> done(participant, dds::topics::kStepDone);
-  const auto acknowledge = [&](std::uint64_t tick) {
-    coop::StepDone d;
-    d.agent("late_input");
-    d.tick(tick);
-    done.write(d);
-  };
+  LockstepProbe probe("late_input");
+  const auto acknowledge = [&](std::uint64_t tick) { probe.acknowledge(tick); };
   std::mutex mutex;
   std::condition_variable cv;
   std::map<std::uint64_t, std::vector<runtime::Mark>> ticks;
   dds::Reader<coop::SimClock> clock(
-      participant, dds::topics::kSimClock,
+      probe.participant, dds::topics::kSimClock,
       [&](const coop::SimClock& c, const eprosima::fastdds::dds::SampleInfo&) {
         std::lock_guard<std::mutex> lock(mutex);
         ticks.emplace(c.tick(), dds::to_marks(c.marks()));
         cv.notify_all();
       });
-  Process sim({bin("sim/app/coop_sim"), "--domain", std::to_string(domain), "--time-mode",
-               "lockstep", "--scenario", write_file("late-input", kIdeal), "--duration", "0.3",
-               "--lockstep-agents", "late_input"});
+  Process sim(probe.sim_command());
   const auto started_by = std::chrono::steady_clock::now() + 30s;
   const auto tick_one_sent = [&] {
     std::lock_guard<std::mutex> lock(mutex);
@@ -329,7 +345,7 @@ TEST(SimLockstep, AnAgentWhoseInputReaderMatchesAfterTickOneStillGetsItsMarkedSa
   std::this_thread::sleep_for(600ms);
   const auto truth_marks = std::make_shared<runtime::MarkTable>();
   dds::Reader<coop::GroundTruth> truth(
-      participant, dds::topics::kGroundTruth,
+      probe.participant, dds::topics::kGroundTruth,
       [](const coop::GroundTruth&, const eprosima::fastdds::dds::SampleInfo&) {});
   truth.set_mark_table(truth_marks);
   const std::string truth_topic(dds::topics::kGroundTruth.info.name);
