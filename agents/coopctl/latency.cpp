@@ -162,8 +162,15 @@ class TypedLiveTap : public LiveTap {
               std::lock_guard<std::mutex> lock(sink_.mutex);
               sink_.collector.add(topic_, s);
             },
-            dds::ReaderOptions::observer()) {}
+            live_options()) {}
   int matched() const override { return reader_.matched(); }
+  /// An observer that takes no history: a lockstep team's writers are transient local, and
+  /// the samples they wrote before this tool joined were not deliveries to measure.
+  static dds::ReaderOptions live_options() {
+    dds::ReaderOptions o = dds::ReaderOptions::observer();
+    o.late_history = false;
+    return o;
+  }
 
  private:
   std::string topic_;

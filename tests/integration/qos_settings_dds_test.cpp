@@ -3,6 +3,7 @@
 // ends with the same settings exchange samples, and ends with different settings are reported
 // as a QoS mismatch.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <memory>
@@ -135,6 +136,40 @@ TEST(QosSettingsDds, EveryLockstepDataTopicIsReliableAndTransientLocalAndOnlyInL
     ++checked;
   }
   EXPECT_GE(checked, 15) << "the clock, the sensors, the commands, the estimates, the terms";
+}
+
+// What transient local does on the wire: a lockstep reader created after five samples were
+// written still gets them when it matches; a reader that asks for no history (a live measuring
+// tool) gets only what is written after it matched.
+TEST(QosSettingsDds, ALateLockstepReaderGetsTheHistoryAndOneWithoutLateHistoryDoesNot) {
+  const auto writer_owner = make("qos_tl_writer", "");
+  writer_owner->set_endpoint_profile_suffix("_lockstep");
+  Writer<GroundTruth> writer(*writer_owner, topics::kGroundTruth);
+  GroundTruth g;
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_TRUE(writer.write(g));
+  }
+  std::atomic<int> with_history{0};
+  std::atomic<int> without_history{0};
+  const auto reader_owner = make("qos_tl_reader", "");
+  reader_owner->set_endpoint_profile_suffix("_lockstep");
+  Reader<GroundTruth> late(*reader_owner, topics::kGroundTruth,
+                           [&](const GroundTruth&, const fdds::SampleInfo&) { ++with_history; });
+  ReaderOptions live = ReaderOptions::observer();
+  live.late_history = false;
+  EXPECT_EQ(detail::reader_qos(*reader_owner, topics::kGroundTruth.info, live).durability().kind,
+            fdds::VOLATILE_DURABILITY_QOS);
+  Reader<GroundTruth> tool(
+      *reader_owner, topics::kGroundTruth,
+      [&](const GroundTruth&, const fdds::SampleInfo&) { ++without_history; }, live);
+  ASSERT_TRUE(eventually([&] { return writer.matched() >= 2; }));
+  ASSERT_TRUE(eventually([&] { return with_history.load() >= 5; })) << with_history.load();
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(with_history.load(), 5);
+  EXPECT_EQ(without_history.load(), 0) << "the history went to the reader that asked for none";
+  ASSERT_TRUE(writer.write(g));
+  EXPECT_TRUE(eventually([&] { return without_history.load() == 1 && with_history.load() == 6; }))
+      << without_history.load() << " " << with_history.load();
 }
 
 TEST(QosSettingsDds, SameSettingsAtBothEndsExchangeSamples) {

@@ -191,6 +191,9 @@ fdds::DataReaderQos reader_qos(Participant& participant, const TopicInfo& info,
     qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
     qos.liveliness().lease_duration = eprosima::fastrtps::c_TimeInfinite;
   }
+  if (!options.late_history) {
+    qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+  }
   log_endpoint("reader", info, profile, qos, settings);
   return qos;
 }

@@ -35,6 +35,11 @@ struct ReaderOptions {
   /// For readers that only want the data (recorder, tools, the weighting gain). Such a reader
   /// reports no liveliness changes (Reader::on_liveliness refuses it).
   bool watch_liveliness = true;
+  /// false: VOLATILE durability whatever the profile, so that a writer sends this reader only
+  /// what it writes after the match, none of its history (the lockstep variants are transient
+  /// local). For a live measuring tool joining a running team: a late joiner's history would
+  /// count as deliveries, with the time since each was written as their latency.
+  bool late_history = true;
 
   /// An observer of the data (recorder, coopctl's tools): no deadline (it must not complain
   /// about topics nobody publishes) and no liveliness.
