@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "coop/runtime/rejoin.hpp"
+
 namespace coop::coopctl {
 
 Supervisor::Supervisor(std::string log_dir, int max_restarts,
@@ -75,7 +77,7 @@ pid_t spawn_child(const std::vector<std::string>& argv, const std::string& log,
   return pid;
 }
 
-pid_t Supervisor::spawn(const ProcessSpec& spec) {
+pid_t Supervisor::spawn(const ProcessSpec& spec, bool restart) {
   if (spec.argv.empty() || access(spec.argv[0].c_str(), X_OK) != 0) {
     throw std::runtime_error("cannot start " + spec.name + ": '" +
                              (spec.argv.empty() ? std::string() : spec.argv[0]) +
@@ -85,13 +87,16 @@ pid_t Supervisor::spawn(const ProcessSpec& spec) {
   o.own_process_group = true;  // Ctrl-C reaches coopctl only; it stops the team in order
   o.clear_signal_mask = true;
   o.append_log = true;  // a restart goes on in the same log
+  if (restart) {
+    o.env.push_back(std::string(runtime::kRejoinEnv) + "=1");
+  }
   return spawn_child(spec.argv, log_path(spec.name), o);
 }
 
 void Supervisor::start(const ProcessSpec& spec) {
   Child& c = children_[spec.name];
   c.spec = spec;
-  c.pid = spawn(spec);
+  c.pid = spawn(spec, false);
   c.running = true;
   notes_.push_back({"start", spec.name, "pid " + std::to_string(c.pid)});
 }
@@ -102,7 +107,7 @@ std::vector<ExitEvent> Supervisor::poll() {
   for (auto& [name, c] : children_) {
     if (c.restart_pending && now >= c.restart_at) {
       c.restart_pending = false;
-      c.pid = spawn(c.spec);
+      c.pid = spawn(c.spec, true);
       c.running = true;
       notes_.push_back(
           {"restart", name,
@@ -134,7 +139,7 @@ std::vector<ExitEvent> Supervisor::poll() {
       ++c.restarts;
       const auto delay = forced ? *c.forced_restart : restart_delay_;
       if (delay.count() <= 0) {
-        c.pid = spawn(c.spec);
+        c.pid = spawn(c.spec, true);
         c.running = true;
         notes_.push_back(
             {"restart", name,

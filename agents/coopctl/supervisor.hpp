@@ -100,7 +100,8 @@ class Supervisor {
     bool stopped = false;                                     ///< SIGSTOP'ed by a fault
     std::optional<std::chrono::steady_clock::time_point> cont_at;
   };
-  pid_t spawn(const ProcessSpec& spec);
+  /// @param restart a restart: the child gets runtime::kRejoinEnv=1 (it joins a running team).
+  pid_t spawn(const ProcessSpec& spec, bool restart);
   static const char* sigabbrev(int sig);
 
   std::string log_dir_;

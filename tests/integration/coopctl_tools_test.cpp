@@ -357,7 +357,7 @@ TEST(CoopctlTools, ALockstepFaultCampaignIsDetectedThroughTheSimulator) {
   auto [rc, text] =
       run({"faults",
            std::string(COOP_SOURCE_DIR) + "/launch_scripts/scenarios/paper_sim1_scheme2.txtpb",
-           "--events", "3", "--seed", "5", "--spacing", "4", "--targets",
+           "--events", "3", "--seed", "6", "--spacing", "4", "--targets",
            "ugv_2,localizer,controller", "--time-mode", "lockstep", "--domain",
            std::to_string(domain), "--out", out, "--json", out + "/campaign.json"},
           240s);
@@ -365,7 +365,10 @@ TEST(CoopctlTools, ALockstepFaultCampaignIsDetectedThroughTheSimulator) {
   const std::string json = read_file(out + "/campaign.json");
   for (const char* want :
        {"\"faults\": 3", "\"detected\": 3", "\"recovered\": 3", "\"collisions\": 0",
-        "\"lost_records\": 0", "lockstep: or the simulator drops or replaces it"}) {
+        "\"lost_records\": 0", "lockstep: or the simulator drops or replaces it",
+        // seed 6 kills each target once: a restarted localizer is handed its inputs'
+        // transient-local history, which it must not take as current (Reader's history cutoff)
+        "\"target\": \"controller\"", "\"target\": \"ugv_2\"", "\"target\": \"localizer\""}) {
     EXPECT_NE(json.find(want), std::string::npos) << want << "\n" << json;
   }
   EXPECT_NE(read_file(out + "/logs/sim.log").find("replaced: a new process acknowledges"),

@@ -138,10 +138,14 @@ TEST(QosSettingsDds, EveryLockstepDataTopicIsReliableAndTransientLocalAndOnlyInL
   EXPECT_GE(checked, 15) << "the clock, the sensors, the commands, the estimates, the terms";
 }
 
-// What transient local does on the wire: a lockstep reader created after five samples were
-// written still gets them when it matches; a reader that asks for no history (a live measuring
-// tool) gets only what is written after it matched.
-TEST(QosSettingsDds, ALateLockstepReaderGetsTheHistoryAndOneWithoutLateHistoryDoesNot) {
+// What transient local does on the wire. A lockstep reader created after five samples were
+// written, on a participant that existed before them (an agent that announced itself before its
+// reader matched), still gets them when it matches. A reader that asks for no history (a live
+// measuring tool) gets only what is written after it matched. A reader on a participant created
+// after them (a process restarted into a running team) leaves them out: they are not news.
+TEST(QosSettingsDds, ALateLockstepReaderGetsTheHistoryOfItsProcessLifetimeOnly) {
+  const auto reader_owner = make("qos_tl_reader", "");
+  reader_owner->set_endpoint_profile_suffix("_lockstep");
   const auto writer_owner = make("qos_tl_writer", "");
   writer_owner->set_endpoint_profile_suffix("_lockstep");
   Writer<GroundTruth> writer(*writer_owner, topics::kGroundTruth);
@@ -149,10 +153,11 @@ TEST(QosSettingsDds, ALateLockstepReaderGetsTheHistoryAndOneWithoutLateHistoryDo
   for (int i = 0; i < 5; ++i) {
     ASSERT_TRUE(writer.write(g));
   }
+  const auto restarted_owner = make("qos_tl_restarted", "");
+  restarted_owner->set_endpoint_profile_suffix("_lockstep");
   std::atomic<int> with_history{0};
   std::atomic<int> without_history{0};
-  const auto reader_owner = make("qos_tl_reader", "");
-  reader_owner->set_endpoint_profile_suffix("_lockstep");
+  std::atomic<int> restarted{0};
   Reader<GroundTruth> late(*reader_owner, topics::kGroundTruth,
                            [&](const GroundTruth&, const fdds::SampleInfo&) { ++with_history; });
   ReaderOptions live = ReaderOptions::observer();
@@ -162,14 +167,50 @@ TEST(QosSettingsDds, ALateLockstepReaderGetsTheHistoryAndOneWithoutLateHistoryDo
   Reader<GroundTruth> tool(
       *reader_owner, topics::kGroundTruth,
       [&](const GroundTruth&, const fdds::SampleInfo&) { ++without_history; }, live);
-  ASSERT_TRUE(eventually([&] { return writer.matched() >= 2; }));
+  Reader<GroundTruth> after_restart(
+      *restarted_owner, topics::kGroundTruth,
+      [&](const GroundTruth&, const fdds::SampleInfo&) { ++restarted; });
+  ASSERT_TRUE(eventually([&] { return writer.matched() >= 3; }));
   ASSERT_TRUE(eventually([&] { return with_history.load() >= 5; })) << with_history.load();
+  ASSERT_TRUE(eventually([&] { return after_restart.history_left_out() >= 5; }))
+      << after_restart.history_left_out();
   std::this_thread::sleep_for(300ms);
   EXPECT_EQ(with_history.load(), 5);
   EXPECT_EQ(without_history.load(), 0) << "the history went to the reader that asked for none";
+  EXPECT_EQ(restarted.load(), 0) << "samples from before the process were taken as news";
+  EXPECT_EQ(late.history_left_out(), 0u);
   ASSERT_TRUE(writer.write(g));
-  EXPECT_TRUE(eventually([&] { return without_history.load() == 1 && with_history.load() == 6; }))
-      << without_history.load() << " " << with_history.load();
+  EXPECT_TRUE(eventually([&] {
+    return without_history.load() == 1 && with_history.load() == 6 && restarted.load() == 1;
+  })) << without_history.load()
+      << " " << with_history.load() << " " << restarted.load();
+  // Real time: volatile, and no cutoff either.
+  const auto realtime_owner = make("qos_rt_cutoff", "");
+  EXPECT_EQ(detail::history_cutoff_ns(*realtime_owner, topics::kGroundTruth.info, {}), 0);
+  EXPECT_EQ(detail::history_cutoff_ns(*restarted_owner, topics::kMission.info, {}), 0)
+      << "a state topic's history (the current mission) is kept";
+}
+
+// A process its supervisor restarted (COOP_REJOIN=1) reads lockstep periodic data volatile: the
+// writers' history would reach it in one burst at its match, seconds old. It still takes the
+// current mission from the state topic's history.
+TEST(QosSettingsDds, ARestartedProcessReadsLockstepDataWithoutHistoryButKeepsTheMission) {
+  ASSERT_EQ(setenv("COOP_REJOIN", "1", 1), 0);
+  const auto rejoined = make("qos_rejoined", "");
+  ASSERT_EQ(unsetenv("COOP_REJOIN"), 0);
+  const auto fresh = make("qos_fresh", "");
+  rejoined->set_endpoint_profile_suffix("_lockstep");
+  fresh->set_endpoint_profile_suffix("_lockstep");
+  EXPECT_TRUE(rejoined->rejoining());
+  EXPECT_FALSE(fresh->rejoining());
+  EXPECT_EQ(detail::reader_qos(*rejoined, topics::kGroundTruth.info, {}).durability().kind,
+            fdds::VOLATILE_DURABILITY_QOS);
+  EXPECT_EQ(detail::reader_qos(*rejoined, topics::kUgvVelocityCmd.info, {}).durability().kind,
+            fdds::VOLATILE_DURABILITY_QOS);
+  EXPECT_EQ(detail::reader_qos(*rejoined, topics::kMission.info, {}).durability().kind,
+            fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(detail::reader_qos(*fresh, topics::kGroundTruth.info, {}).durability().kind,
+            fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
 }
 
 TEST(QosSettingsDds, SameSettingsAtBothEndsExchangeSamples) {

@@ -51,7 +51,9 @@
   command_lockstep, actuator_lockstep and presence_lockstep are reliable with deeper histories so that no sample
   of a tick is lost, and transient local: an agent announces itself before its readers are matched,
   so the simulator (or an upstream agent) may write a tick's samples before the match; a reader
-  that matches late still gets them instead of waiting out the lockstep timeout. presence_lockstep keeps MANUAL_BY_TOPIC liveliness but with a 10 s lease:
+  that matches late still gets them instead of waiting out the lockstep timeout. (A process
+  restarted into a running team leaves out the samples written before it started: coop's
+  Reader, not this file.) presence_lockstep keeps MANUAL_BY_TOPIC liveliness but with a 10 s lease:
   in lockstep the wall clock stalls whenever the simulator waits for a slow or dead agent (up to
   - -lockstep-timeout, 2 s by default), during which no agent writes, so a short lease would drop
   live writers. In lockstep it is sim-time staleness (the controller's - -alive-timeout) that

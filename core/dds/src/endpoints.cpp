@@ -191,11 +191,23 @@ fdds::DataReaderQos reader_qos(Participant& participant, const TopicInfo& info,
     qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
     qos.liveliness().lease_duration = eprosima::fastrtps::c_TimeInfinite;
   }
-  if (!options.late_history) {
+  // No history for a tool that asks for none, nor for a process restarted into a running
+  // lockstep team: its writers' periodic history would arrive all at once, seconds old (the
+  // history cutoff would leave it out, but only after the burst has gone through the port).
+  if (!options.late_history || (participant.rejoining() && periodic_profile(profile))) {
     qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
   }
   log_endpoint("reader", info, profile, qos, settings);
   return qos;
+}
+
+std::int64_t history_cutoff_ns(Participant& participant, const TopicInfo& info,
+                               const ReaderOptions& options) {
+  if (participant.endpoint_profile_suffix().empty() || !options.late_history ||
+      !periodic_profile(profile_of(info, options.qos_profile))) {
+    return 0;
+  }
+  return participant.created_wall_ns();
 }
 
 fdds::DataWriter* create_writer(Participant& participant, fdds::Topic* topic, const TopicInfo& info,

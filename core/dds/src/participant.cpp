@@ -26,7 +26,9 @@
 
 #include "coop/dds/shm_reclaim.hpp"
 #include "coop/dds/shm_unicast.hpp"
+#include "coop/runtime/clock.hpp"
 #include "coop/runtime/logging.hpp"
+#include "coop/runtime/rejoin.hpp"
 
 #ifndef COOP_SOURCE_PROFILES_FILE
 #error "COOP_SOURCE_PROFILES_FILE must be defined by the build"
@@ -302,7 +304,9 @@ Participant::Participant(const ParticipantOptions& options)
       profiles_file_(options.profiles_file.empty() ? default_profiles_file()
                                                    : options.profiles_file),
       domain_(options.domain),
-      super_client_(options.discovery_super_client) {
+      super_client_(options.discovery_super_client),
+      created_wall_ns_(runtime::wall_time_ns()),
+      rejoining_(runtime::rejoining()) {
   if (domain_ < 0 || domain_ > 232) {
     throw DdsError("domain " + std::to_string(domain_) + " is outside 0..232");
   }

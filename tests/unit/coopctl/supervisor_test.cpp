@@ -102,6 +102,20 @@ TEST(Supervisor, RestartsFailingProcessesUpToTheLimit) {
   EXPECT_FALSE(s.running("failer"));
 }
 
+// A restarted process learns that it joins a running team (runtime::rejoining: its lockstep
+// readers of periodic data then take no history); the first start does not.
+TEST(Supervisor, OnlyARestartedProcessIsToldItRejoins) {
+  const std::string dir = temp_dir();
+  Supervisor s(dir, 1);
+  s.start(
+      {"rejoiner", "test", {"/bin/sh", "-c", "echo rejoin=${COOP_REJOIN:-unset}; exit 3"}, true});
+  for (int i = 0; i < 2; ++i) {
+    wait_events(s, 5s);
+  }
+  EXPECT_FALSE(s.running("rejoiner"));
+  EXPECT_EQ(read_all(dir + "/rejoiner.log"), "rejoin=unset\nrejoin=1\n");
+}
+
 TEST(Supervisor, RestartWaitsForTheDelay) {
   Supervisor s(temp_dir(), 5, 300ms);
   s.start({"crasher", "test", {"/bin/sh", "-c", "exit 1"}, true});

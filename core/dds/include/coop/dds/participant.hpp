@@ -2,6 +2,7 @@
 /// One DomainParticipant per process, created from a named profile of coop's XML profiles file.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
@@ -145,6 +146,13 @@ class Participant {
   /// X_lockstep when the XML defines it (both ends of a lockstep run set the same suffix).
   void set_endpoint_profile_suffix(std::string suffix) { endpoint_suffix_ = std::move(suffix); }
   const std::string& endpoint_profile_suffix() const { return endpoint_suffix_; }
+  /// Wall time (header clock, runtime::wall_time_ns) when this participant was created: a
+  /// lockstep reader drops the periodic samples written before it (a restarted process is
+  /// handed its writers' transient-local history; see Reader).
+  std::int64_t created_wall_ns() const { return created_wall_ns_; }
+  /// Started as a restart into a running team (runtime::rejoining(), read at construction):
+  /// its lockstep readers of periodic data are volatile (reader_qos).
+  bool rejoining() const { return rejoining_; }
 
   /// QoS settings applied over the endpoint profiles by every Writer/Reader created after this
   /// call (coop/runtime/qos_settings.hpp; the preset is expanded here; throws
@@ -169,6 +177,8 @@ class Participant {
   int participant_id_ = -1;
   int id_lock_fd_ = -1;
   std::string endpoint_suffix_;
+  std::int64_t created_wall_ns_ = 0;
+  bool rejoining_ = false;
   std::optional<runtime::QosSettings> qos_settings_;
   std::unique_ptr<PeerDirectory> peers_;  // outlives participant_, which calls it
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;

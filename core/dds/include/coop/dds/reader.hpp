@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include <spdlog/spdlog.h>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
@@ -61,6 +62,15 @@ namespace detail {
 
 eprosima::fastdds::dds::DataReaderQos reader_qos(Participant& participant, const TopicInfo& info,
                                                  const ReaderOptions& options);
+
+/// Lockstep (the participant's profile suffix set), periodic profiles (stream, command, actuator,
+/// presence), late_history: the participant's creation time, before which a sample counts as
+/// history from before this process and is left out (0 otherwise: keep every sample). The
+/// lockstep variants are transient local so that a reader matched after a tick's sample was
+/// written still gets it; a process that (re)joins a running team would otherwise also be
+/// handed each writer's last samples, seconds old, which its agent would take as current.
+std::int64_t history_cutoff_ns(Participant& participant, const TopicInfo& info,
+                               const ReaderOptions& options);
 
 class ReaderListenerBase : public eprosima::fastdds::dds::DataReaderListener {
  public:
@@ -133,7 +143,8 @@ class Reader {
         topic_name_(def.info.name),
         listener_(std::string(def.info.name)),
         callback_(std::move(callback)),
-        watch_liveliness_(options.watch_liveliness) {
+        watch_liveliness_(options.watch_liveliness),
+        written_after_ns_(detail::history_cutoff_ns(participant, def.info, options)) {
     if (callback_) {
       listener_.on_data = [this](eprosima::fastdds::dds::DataReader* r) { drain(r); };
     }
@@ -155,7 +166,7 @@ class Reader {
     T sample;
     eprosima::fastdds::dds::SampleInfo info;
     while (reader_->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) {
+      if (!info.valid_data || from_before_start(sample)) {
         continue;
       }
       ++received_;
@@ -186,6 +197,8 @@ class Reader {
   }
 
   std::uint64_t received() const { return received_.load(); }
+  /// Samples left out as written before this participant was created (history_cutoff_ns).
+  std::uint64_t history_left_out() const { return history_left_out_.load(); }
   int matched() const { return listener_.matched(); }
   int alive_writers() const { return listener_.alive_writers(); }
   std::uint64_t deadline_missed() const { return listener_.deadline_missed(); }
@@ -193,10 +206,22 @@ class Reader {
   eprosima::fastdds::dds::DataReader* raw() { return reader_; }
 
  private:
+  bool from_before_start(const T& sample) {
+    if (written_after_ns_ == 0 || sample.header().wall_time_ns() >= written_after_ns_) {
+      return false;
+    }
+    if (history_left_out_.fetch_add(1) == 0) {
+      spdlog::debug(
+          "{}: leaving out samples written before this process started (the writers' "
+          "transient-local history)",
+          topic_name_);
+    }
+    return true;
+  }
   void drain(eprosima::fastdds::dds::DataReader* r) {
     eprosima::fastdds::dds::SampleInfo info;
     while (r->take_next_sample(&scratch_, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) {
+      if (info.valid_data && !from_before_start(scratch_)) {
         ++received_;
         callback_(scratch_, info);
         if (const auto marks = std::atomic_load(&marks_)) {
@@ -212,10 +237,12 @@ class Reader {
   detail::ReaderListenerBase listener_;
   Callback callback_;
   bool watch_liveliness_;
+  std::int64_t written_after_ns_;
   std::shared_ptr<runtime::MarkTable> marks_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   T scratch_;
   std::atomic<std::uint64_t> received_{0};
+  std::atomic<std::uint64_t> history_left_out_{0};
 };
 
 }  // namespace coop::dds

@@ -15,8 +15,10 @@
 ///     dropped; it (or its restarted process) rejoins once it acknowledges the previous tick.
 /// An agent may announce itself before its readers are matched to their writers, so a tick's
 /// clock or marked samples may be written before a reader exists for its writer. Every lockstep
-/// QoS variant is transient local: such a reader gets them when it matches (a late joiner gets
-/// the last few ticks' samples; the newest tick wins, an older one is skipped).
+/// QoS variant is transient local: such a reader gets them when it matches. A process that
+/// (re)joins a running team leaves out the periodic samples written before it started
+/// (detail::history_cutoff_ns), so it starts from the ticks it hears; one that its supervisor
+/// restarted (runtime::rejoining) reads them volatile and is not sent that history at all.
 /// Delivery order across topics is not guaranteed by DDS; the marks make the outcome
 /// independent of it, so a lockstep run is deterministic. Every wait has a timeout
 /// (--lockstep-timeout), logged and counted, so a dead peer cannot hang the team.
