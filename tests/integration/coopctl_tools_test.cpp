@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -88,6 +89,14 @@ TEST(CoopctlTools, ALaunchOnCpusThisMachineLacksStartsNothing) {
   std::filesystem::remove_all(out);
 }
 
+/// Whether `stderr_text` holds the assertion inside Fast DDS 2.9 (Debian's build keeps them) that
+/// once in a while aborts a process whose remote participant's lease timer fires after the
+/// participant's proxy was cleared, seen as a team stops (coopctl README, "Known failure").
+bool fastdds_pdp_assertion(const std::string& stderr_text) {
+  return stderr_text.find("PDP::check_remote_participant_liveliness") != std::string::npos &&
+         stderr_text.find("Assertion") != std::string::npos;
+}
+
 /// A build tree whose executables are the real ones, except the weighting broadcaster: its first
 /// start exits with `first_exit` (what an agent does whose shared memory is stuck at start), and
 /// the ones after run the real agent.
@@ -116,6 +125,7 @@ TEST(CoopctlTools, AnAgentStuckAtStartIsRestartedAndAnotherStartupFailureEndsThe
   std::filesystem::remove_all(out);
   const auto launch_with = [&](int first_exit) {
     const std::string dir = out + "/exit" + std::to_string(first_exit);
+    std::filesystem::remove_all(dir);  // a repeated run starts from a fresh bin dir
     return std::make_unique<Process>(std::vector<std::string>{
         coopctl(), "launch",
         std::string(COOP_SOURCE_DIR) + "/launch_scripts/scenarios/paper_sim1_scheme2.txtpb",
@@ -125,7 +135,15 @@ TEST(CoopctlTools, AnAgentStuckAtStartIsRestartedAndAnotherStartupFailureEndsThe
   };
   // One after the other: both on this process's domain.
   auto stuck = launch_with(75);
-  ASSERT_EQ(stuck->wait(90s).value_or(-1), 0) << stuck->stdout_text() << stuck->stderr_text();
+  int stuck_rc = stuck->wait(90s).value_or(-1);
+  if (stuck_rc != 0 && fastdds_pdp_assertion(stuck->stderr_text())) {
+    // Fast DDS 2.9's own assertion aborted coopctl as the team stopped (coopctl README, "Known
+    // failure, not ours"): not what this test is about. Once more.
+    std::fprintf(stderr, "coopctl aborted on Fast DDS's PDP assertion; running it again\n");
+    stuck = launch_with(75);
+    stuck_rc = stuck->wait(90s).value_or(-1);
+  }
+  ASSERT_EQ(stuck_rc, 0) << stuck->stdout_text() << stuck->stderr_text();
   const std::string restarted = stuck->stdout_text() + stuck->stderr_text();
   EXPECT_NE(restarted.find("weighting exited with 75 (stuck at start); restarted"),
             std::string::npos)
